@@ -9,7 +9,8 @@ import os
 import sys
 from pathlib import Path
 
-from psph.errors import ConfigError, PsphError
+from psph.errors import ConfigError, PsphError, StopRequested
+from psph.stop import StopRequest
 
 
 class _Parser(argparse.ArgumentParser):
@@ -36,13 +37,15 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-steps", type=_number(int, "--max-steps"), help="stop after N steps")
     p.add_argument("--dx", type=_number(float, "--dx"), help="particle spacing [m]")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a config value (repeatable)")
+    p.add_argument("--restart", type=Path, metavar="CHECKPOINT",
+                   help="continue the run of a checkpoint file (DIR/checkpoints/step_N.h5), on any rank count")
     p.add_argument("--list", action="store_true", help="list the built-in cases")
     p.add_argument("--show-config", action="store_true", help="print the effective config and exit")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     return p
 
 
-def _run(argv: list[str] | None, comm) -> int:
+def _run(argv: list[str] | None, comm, stop) -> int:
     from psph import cases
     from psph.cli_config import config_from_args
     from psph.config import to_toml
@@ -55,18 +58,21 @@ def _run(argv: list[str] | None, comm) -> int:
         for name, mod in cases.registry().items():
             say(f"{name:12s} {mod.DESCRIPTION}")
         return 0
-    if not args.case:
+    if args.restart is not None:
+        cfg = comm.agree(lambda: _restart_config(args))
+    elif not args.case:
         raise ConfigError("no case given: python -m psph CASE (see --list)")
-    cfg = comm.agree(lambda: config_from_args(args))
+    else:
+        cfg = comm.agree(lambda: config_from_args(args))
     if args.show_config:
         say(to_toml(cfg), end="")
         return 0
     if not args.quiet:
         say(f"# psph {cfg.case} on {comm.size} rank(s); effective config:")
         say("".join("#   " + line + "\n" for line in to_toml(cfg).splitlines()), end="")
-    out = args.out if args.out is not None else Path("out") / cfg.case
+    out = args.out if args.out is not None else default_out(args, cfg.case)
     with abort_on_error(comm):
-        summary = run_case(cfg, comm, out, quiet=args.quiet)
+        summary = run_case(cfg, comm, out, quiet=args.quiet, restart=args.restart, stop=stop)
     if not args.quiet:
         us = summary.wall_seconds / max(1, summary.steps * summary.n_particles) * 1e6 * comm.size
         say(f"# done: {summary.steps} steps to t = {summary.time:.6g} s, {summary.n_particles} "
@@ -75,20 +81,43 @@ def _run(argv: list[str] | None, comm) -> int:
     return 0
 
 
+def _restart_config(args: argparse.Namespace):
+    from psph.cli_config import config_for_restart
+    from psph.errors import OutputError
+    from psph.io.checkpoint import read_checkpoint_attrs
+
+    try:
+        attrs = read_checkpoint_attrs(args.restart)
+    except OutputError as exc:
+        raise ConfigError(f"--restart: {exc}") from None
+    return config_for_restart(args, str(attrs.get("config", "")))
+
+
+def default_out(args: argparse.Namespace, case: str) -> Path:
+    """out/CASE; on restart, the folder that holds the checkpoints/ folder."""
+    if args.restart is not None:
+        return args.restart.resolve().parent.parent
+    return Path("out") / case
+
+
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
     from psph.parallel.comm import Comm
 
     comm = Comm()
-    try:
-        return _run(argv, comm)
-    except PsphError as exc:
-        # raised collectively (every rank): report once
-        if comm.rank == 0:
-            from psph.config import printable
+    # from here to the exit a stop signal only sets a flag: the time loop
+    # checkpoints and stops; before or after the loop the run just ends
+    with StopRequest() as stop:
+        try:
+            return _run(argv, comm, stop)
+        except PsphError as exc:
+            # raised collectively (every rank): report once
+            if comm.rank == 0:
+                from psph.config import printable
 
-            sys.stderr.write(f"psph: error: {printable(str(exc))}\n")
-        return exc.exit_code
+                kind = "" if isinstance(exc, StopRequested) else "error: "
+                sys.stderr.write(f"psph: {kind}{printable(str(exc))}\n")
+            return exc.exit_code
 
 
 if __name__ == "__main__":

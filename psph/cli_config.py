@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import tomllib
 from pathlib import Path
 
 from psph import cases
@@ -49,4 +50,38 @@ def config_from_args(args: argparse.Namespace) -> Config:
     for (section, key), value in options.items():
         if value is not None:
             raw = merge(raw, {section: {key: value}})
+    return build_config(raw, cases.names())
+
+
+# What a restart may change: when and how long to run, checkpointing, the
+# decomposition.  Everything else is the checkpointed run's physics and output
+# schedule; changing it would not continue that run.
+RESTART_MUTABLE = {"run": ("end_time", "max_steps"),
+                   "output": ("checkpoint_every", "checkpoint_seconds", "checkpoint_keep"),
+                   "parallel": ("rebalance_threshold", "boundary_weight")}
+
+
+def config_for_restart(args: argparse.Namespace, checkpoint_config: str) -> Config:
+    """The checkpoint's configuration (TOML text) with the overrides a
+    restart allows (--end-time, --max-steps, --set of RESTART_MUTABLE keys)."""
+    if args.case is not None:
+        raise ConfigError(f"give either a case or --restart, not both (case {printable(args.case)!r})")
+    if args.dx is not None:
+        raise ConfigError("--dx cannot change on restart (the checkpoint fixes the particles)")
+    try:
+        raw = tomllib.loads(checkpoint_config)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"the checkpoint's config is not valid TOML: {printable(str(exc))}") from None
+    for text in args.set or []:
+        override = parse_override(text)
+        (section, values), = override.items()
+        (key, _), = values.items()
+        if key not in RESTART_MUTABLE.get(section, ()):
+            allowed = ", ".join(f"{s}.{k}" for s, keys in RESTART_MUTABLE.items() for k in keys)
+            raise ConfigError(f"--set {printable(text)}: {section}.{key} cannot change on restart; "
+                              f"allowed: {allowed}")
+        raw = merge(raw, override)
+    for key, value in (("end_time", args.end_time), ("max_steps", args.max_steps)):
+        if value is not None:
+            raw = merge(raw, {"run": {key: value}})
     return build_config(raw, cases.names())

@@ -91,6 +91,8 @@ class OutputConfig:
 
     interval: float = _spec(0.05, gt=0, doc="simulated seconds between frames")
     checkpoint_every: int = _spec(0, ge=0, doc="steps between checkpoints; 0 = none")
+    checkpoint_seconds: float = _spec(0.0, ge=0, doc="wall-clock seconds between checkpoints; 0 = none")
+    checkpoint_keep: int = _spec(3, ge=1, le=1000, doc="how many of the newest checkpoints to keep")
     diagnostics_every: int = _spec(10, ge=1, doc="steps between diagnostics records")
 
 
@@ -100,6 +102,18 @@ class ParallelConfig:
 
     rebalance_threshold: float = _spec(0.1, gt=0, doc="rebalance the strips when the load imbalance exceeds this fraction")
     boundary_weight: float = _spec(0.35, ge=0, doc="cost of a wall/body particle relative to a fluid particle (measured, see README)")
+
+
+@dataclass(frozen=True)
+class GuardConfig:
+    """Blow-up guard: the run stops on every rank, naming the cause, when a
+    field is not finite, a particle leaves the domain box, or one of these
+    bounds is crossed (checked every step)."""
+
+    density_min: float = _spec(0.7, gt=0, le=1.0, doc="lowest allowed fluid density, in units of rho0")
+    density_max: float = _spec(1.3, ge=1.0, doc="highest allowed fluid density, in units of rho0")
+    dt_min_fraction: float = _spec(0.01, ge=0, le=1.0, doc="lowest allowed dt, as a fraction of the acoustic step cfl*h/c0")
+    keep_last_good: bool = _spec(True, doc="keep a copy of the previous step to write on a blow-up (about 2% of a step)")
 
 
 @dataclass(frozen=True)
@@ -125,6 +139,7 @@ SECTIONS: dict[str, type] = {
     "density": DensityConfig,
     "output": OutputConfig,
     "parallel": ParallelConfig,
+    "guard": GuardConfig,
     "body": BodyConfig,
 }
 
@@ -141,6 +156,7 @@ class Config:
     density: DensityConfig
     output: OutputConfig
     parallel: ParallelConfig
+    guard: GuardConfig
     body: BodyConfig
 
     @property
@@ -253,6 +269,9 @@ def _check_consistency(cfg: Config) -> None:
                           f"4 particles across (dx <= {min(t.water_width, t.water_depth) / 4:g})")
     if min(t.width, t.height) / dx > 20000:
         raise ConfigError(f"numerics.dx = {dx} is too fine for this tank (more than 20000 particles across)")
+    g = cfg.guard
+    if g.density_min >= g.density_max:
+        raise ConfigError(f"guard.density_min = {g.density_min:g} must be below guard.density_max = {g.density_max:g}")
     frames = cfg.run.end_time / cfg.output.interval
     if frames > MAX_FRAMES:
         raise ConfigError(f"output.interval = {cfg.output.interval:g}: {frames:.3g} frames to "

@@ -41,3 +41,9 @@ class OutputError(PsphError):
     """The result file cannot be written or read as expected."""
 
     exit_code = 1
+
+
+class StopRequested(PsphError):
+    """The run was stopped by a signal after writing a checkpoint."""
+
+    exit_code = 4

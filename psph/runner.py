@@ -2,9 +2,11 @@
 and progress.  Everything collective happens in the same order on every rank."""
 from __future__ import annotations
 
+import dataclasses
 import math
-import sys
+import shutil
 import time
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +15,8 @@ import numpy as np
 import psph
 from psph import cases
 from psph.config import Config, to_toml
+from psph import restart as restart_io
+from psph.errors import BlowUpError, MigrationError, PsphError, StopRequested
 from psph.io.hdf5 import ResultWriter
 from psph.io.xdmf import write_xdmf
 from psph.parallel.comm import Comm
@@ -22,7 +26,9 @@ from psph.physics.fluid import FLUID, eos_pressure
 from psph.physics.kernels import SUPPORT_FACTOR
 from psph.physics.neighbours import REACH, Lattice
 from psph.physics.warmup import compile_kernels
+from psph.restart import LastGood, Schedule, Snapshot
 from psph.solver import RunState, SolverParams, advance, initialise
+from psph.stop import StopRequest
 
 
 @dataclass(frozen=True)
@@ -91,56 +97,105 @@ def write_frame(writer: ResultWriter, comm: Comm, state: RunState, prm: SolverPa
 class Progress:
     """Rank-0 progress lines, about every ``every`` wall seconds."""
 
-    def __init__(self, enabled: bool, end_time: float, n_total: int, every: float = 5.0) -> None:
+    def __init__(self, enabled: bool, end_time: float, n_total: int, every: float = 5.0,
+                 first_step: int = 0, first_t: float = 0.0) -> None:
         self.enabled, self.end_time, self.n_total, self.every = enabled, end_time, n_total, every
         self.start = time.perf_counter()
         self.last = -math.inf
-        self.first_step: int | None = None
+        self.first_step = first_step
+        self.first_t = first_t  # where this process took over (restarts)
 
     def __call__(self, state: RunState, force: bool = False) -> None:
         now = time.perf_counter()
         if not self.enabled or (not force and now - self.last < self.every):
             return
-        if self.first_step is None:
-            self.first_step = state.step
         self.last = now
         el = now - self.start
-        rate = state.step * self.n_total / el if el > 0 else 0.0
-        eta = el * (self.end_time - state.t) / state.t if state.t > 0 else math.nan
+        rate = (state.step - self.first_step) * self.n_total / el if el > 0 else 0.0
+        done = state.t - self.first_t
+        eta = el * (self.end_time - state.t) / done if done > 0 else math.nan
         print(f"step {state.step:7d}  t {state.t:.5f}/{self.end_time:.5f} s  dt {state.dt:.3e} s  "
               f"N {self.n_total}  elapsed {el:7.1f} s  ETA {eta:7.1f} s  "
               f"{rate:.3e} particle-steps/s", flush=True)
 
 
-def run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool = False) -> RunSummary:
-    """Run ``cfg`` on ``comm`` and write ``out_dir/result.h5``."""
+def run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool = False,
+             restart: Path | None = None, stop: StopRequest | None = None) -> RunSummary:
+    """Run ``cfg`` on ``comm`` and write ``out_dir/result.h5``; with
+    ``restart`` (a checkpoint file), continue that run instead of starting one.
+    A stop signal (psph.stop) ends the run after the step it arrives in (or
+    after the first step, if it comes during set-up) with a checkpoint."""
+    stop = stop if stop is not None else StopRequest()
+    with stop:
+        return _run_case(cfg, comm, out_dir, quiet, restart, stop)
+
+
+def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path | None,
+              stop: StopRequest) -> RunSummary:
     setup = cases.get(cfg.case).build(cfg)
     lattice = Lattice.covering(*setup.box, cs=interaction_radius(cfg) / REACH)
     dom = comm.agree(lambda: StripDomain(comm, lattice, cfg.parallel.boundary_weight,
                                          cfg.parallel.rebalance_threshold))
     n_total = setup.particles.n
-    owned = dom.distribute(setup.particles)
     compile_s = warm_up(comm)
-    prm = SolverParams.from_config(cfg, tuple(rigid for rigid, _ in setup.bodies))
-    initial_bodies = [state for _, state in setup.bodies]
-    out_dir.mkdir(parents=True, exist_ok=True) if comm.rank == 0 else None
-    comm.barrier()
-    attrs = {"psph_version": psph.__version__, "case": cfg.case, "config": to_toml(cfg),
-             "n_ranks": comm.size}
-    writer = ResultWriter(out_dir / "result.h5", comm.mpi, attrs)
-    initial_cuts = tuple(int(c) for c in dom.cuts)
-    try:
-        state = _time_loop(cfg, comm, dom, owned, prm, writer, n_total, quiet, initial_bodies)
-    finally:
-        writer.close()
+    box = (lattice.x0, lattice.xmax, lattice.y0, lattice.ymax)
+    prm = SolverParams.from_config(cfg, tuple(rigid for rigid, _ in setup.bodies), box)
     if comm.rank == 0:
-        write_xdmf(out_dir / "result.h5")
+        out_dir.mkdir(parents=True, exist_ok=True)
     comm.barrier()
+    result = out_dir / "result.h5"
+    if restart is None:
+        state = initialise(dom, dom.distribute(setup.particles), prm,
+                           [state for _, state in setup.bodies])
+        schedule = Schedule(run_id=comm.bcast(uuid.uuid4().hex if comm.rank == 0 else None))
+        attrs = {"psph_version": psph.__version__, "case": cfg.case, "config": to_toml(cfg),
+                 "n_ranks": comm.size, "run_id": schedule.run_id}
+        writer = ResultWriter(result, comm.mpi, attrs)
+    else:
+        state, schedule = resume_state(restart, comm, dom, n_total)
+        writer = comm.agree(lambda: open_for_restart(restart, result, comm, schedule))
+    initial_cuts = tuple(int(c) for c in dom.cuts)
+    loop = TimeLoop(cfg, comm, dom, prm, writer, n_total, out_dir, schedule)
+    try:
+        loop.run(state, quiet, stop, fresh=restart is None)
+    except PsphError:  # collective (every rank): close the file properly, then report
+        writer.close()
+        _finish_output(comm, result)
+        raise
+    writer.close()  # a rank-local exception skips this: abort_on_error ends the job
+    _finish_output(comm, result)
     timings = dict(state.timings, **{f"domain_{k}": v for k, v in dom.seconds.items()})
     return RunSummary(state.step, state.t, n_total, state.timings["wall"], compile_s,
-                      out_dir / "result.h5", timings, owned_final=state.owned.n,
+                      result, timings, owned_final=state.owned.n,
                       cuts=tuple(int(c) for c in dom.cuts), initial_cuts=initial_cuts,
                       n_rebalanced=dom.n_rebalanced, final_load=dom.local_load(state.owned))
+
+
+def _finish_output(comm: Comm, result: Path) -> None:
+    if comm.rank == 0:
+        write_xdmf(result)
+    comm.barrier()
+
+
+def resume_state(path: Path, comm: Comm, dom: StripDomain, n_total: int
+                 ) -> tuple[RunState, Schedule]:
+    """The run state of a checkpoint, its particles handed to their owners
+    on this decomposition."""
+    snap, schedule, _ = comm.agree(lambda: restart_io.load(path, comm, n_total))
+    owned = dom.adopt(snap.owned)
+    return RunState(owned=owned, t=snap.t, step=snap.step, dt=snap.dt, bodies=snap.bodies), schedule
+
+
+def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Schedule) -> ResultWriter:
+    """The result file, cut back to what it held at the checkpoint.  A restart
+    into another folder (--out) starts from a copy of the original result file
+    (the one beside the checkpoints/ folder)."""
+    original = checkpoint.resolve().parent.parent / "result.h5"
+    if not result.exists() and original.exists() and comm.rank == 0:
+        shutil.copyfile(original, result)
+    comm.barrier()
+    return ResultWriter.resume(result, comm.mpi, schedule.frame + 1, schedule.series_lengths,
+                               run_id=schedule.run_id)
 
 
 def _record(writer: ResultWriter, comm: Comm, state: RunState, prm: SolverParams,
@@ -162,45 +217,130 @@ def body_record(state: RunState) -> dict:
             "force": pick([[b.fx, b.fy] for b in bs]), "torque": pick([b.torque for b in bs])}
 
 
-def _time_loop(cfg: Config, comm: Comm, dom: StripDomain, owned, prm: SolverParams,
-               writer: ResultWriter, n_total: int, quiet: bool, bodies=None) -> RunState:
-    t_start = time.perf_counter()
-    state = initialise(dom, owned, prm, bodies)
-    end_time, max_steps = cfg.run.end_time, cfg.run.max_steps
-    interval, diag_every = cfg.output.interval, cfg.output.diagnostics_every
-    progress = Progress(not quiet and comm.rank == 0, end_time, n_total)
-    frame = 0
-    write_frame(writer, comm, state, prm, frame, n_total)
-    _record(writer, comm, state, prm, n_total, 0.0)
-    next_frame_t = interval
-    last_frame_step = 0
-    eps = 1e-12 * max(1.0, end_time)
-    while state.t < end_time - eps and (max_steps == 0 or state.step < max_steps):
-        target = min(next_frame_t, end_time)
+class TimeLoop:
+    """The time loop with its output schedule: frames every output.interval
+    of simulated time (plus one at the end), diagnostics every
+    output.diagnostics_every steps, checkpoints by step count and wall time,
+    a stop on a signal, and the blow-up guard's dump of the last good state."""
+
+    def __init__(self, cfg: Config, comm: Comm, dom: StripDomain, prm: SolverParams,
+                 writer: ResultWriter, n_total: int, out_dir: Path, schedule: Schedule) -> None:
+        self.cfg, self.comm, self.dom, self.prm = cfg, comm, dom, prm
+        self.writer, self.n_total, self.out_dir, self.schedule = writer, n_total, out_dir, schedule
+        self.last_good = LastGood() if cfg.guard.keep_last_good else None
+        self.t_start = time.perf_counter()
+        self.last_checkpoint: Path | None = None
+        self.last_checkpoint_step = -1
+        self.last_good_step = 0
+
+    def wall(self) -> float:
+        """Wall seconds of the whole run (across restarts)."""
+        return self.schedule.wall_offset + time.perf_counter() - self.t_start
+
+    def run(self, state: RunState, quiet: bool, stop: StopRequest, fresh: bool = True) -> None:
+        """Advance ``state`` to run.end_time (or run.max_steps, or a stop signal).
+        ``fresh``: a new run (frame 0 and the first records still to write)."""
+        end_time, max_steps = self.cfg.run.end_time, self.cfg.run.max_steps
+        progress = Progress(not quiet and self.comm.rank == 0, end_time, self.n_total,
+                            first_step=state.step, first_t=state.t)
+        if fresh:
+            self.write_frame(state, 0)
+            self.record(state)
+        eps = 1e-12 * max(1.0, end_time)
+        stopped = False
+        while state.t < end_time - eps and (max_steps == 0 or state.step < max_steps):
+            self.step(state, end_time, eps)
+            progress(state)
+            stopped = self.after_step(state, stop)
+            if stopped:
+                break
+        self.finish(state, progress, stopped)
+        if stopped:
+            raise StopRequested(f"stopped by {stop.signal_name or 'a signal on another rank'} after "
+                                f"step {state.step} (t = {state.t:.6g} s); continue with: "
+                                f"python -m psph --restart {self.last_checkpoint}")
+
+    def finish(self, state: RunState, progress: "Progress", stopped: bool) -> None:
+        """End-of-run output.  The checkpoint comes before the end-of-run frame
+        and record, which are off the schedule: a restart continues without them."""
+        out = self.cfg.output
+        if stopped or out.checkpoint_every or out.checkpoint_seconds:
+            self.checkpoint(state)
+        if self.schedule.last_frame_step != state.step:
+            self.write_frame(state, self.schedule.frame + 1)
+        state.timings["wall"] = time.perf_counter() - self.t_start
+        if state.step % out.diagnostics_every != 0:
+            self.record(state)
+        progress(state, force=True)
+
+    def step(self, state: RunState, end_time: float, eps: float) -> None:
+        """One step, clipped to land on the next frame time or the end."""
+        target = min((self.schedule.frame + 1) * self.cfg.output.interval, end_time)
         dt = state.dt
         landing = state.t + dt >= target - eps
         if landing:
             dt = target - state.t
-        advance(state, dom, prm, dt)
+        self.last_good_step = state.step
+        if self.last_good is not None:
+            self.last_good.keep(state.owned, state.t, state.step, state.dt, state.bodies)
+        try:
+            advance(state, self.dom, self.prm, dt)
+        except (BlowUpError, MigrationError) as exc:  # both raised on every rank
+            raise self.blow_up(exc, failed_step=self.last_good_step + 1) from None
         state.t = target if landing else state.t + dt
-        wall = time.perf_counter() - t_start
-        if state.step % diag_every == 0:
-            _record(writer, comm, state, prm, n_total, wall)
-        if landing and target == next_frame_t:
-            frame += 1
-            write_frame(writer, comm, state, prm, frame, n_total)
-            writer.flush()
-            last_frame_step = state.step
-            next_frame_t = (frame + 1) * interval
+        if landing and target == (self.schedule.frame + 1) * self.cfg.output.interval:
+            self.write_frame(state, self.schedule.frame + 1)
+
+    def after_step(self, state: RunState, stop: StopRequest) -> bool:
+        """Records, rebalancing and checkpoints; True to stop (a signal on any rank)."""
+        out = self.cfg.output
+        if state.step % out.diagnostics_every == 0:
+            self.record(state)
         if state.step % 50 == 0:
-            owned_new, moved = dom.rebalance(state.owned)
-            state.owned = owned_new
-        progress(state)
-    if last_frame_step != state.step:
-        frame += 1
-        write_frame(writer, comm, state, prm, frame, n_total)
-    state.timings["wall"] = time.perf_counter() - t_start
-    if state.step % diag_every != 0:
-        _record(writer, comm, state, prm, n_total, state.timings["wall"])
-    progress(state, force=True)
-    return state
+            state.owned, _ = self.dom.rebalance(state.owned)
+        wall_due = (out.checkpoint_seconds > 0
+                    and self.wall() - self.schedule.last_checkpoint_wall >= out.checkpoint_seconds)
+        flags = self.comm.max(np.array([float(stop.requested), float(wall_due)]))
+        if flags[0] > 0:
+            return True
+        if flags[1] > 0 or (out.checkpoint_every and state.step % out.checkpoint_every == 0):
+            self.checkpoint(state)
+        return False
+
+    # ------------------------------------------------------------ output
+    def write_frame(self, state: RunState, index: int) -> None:
+        write_frame(self.writer, self.comm, state, self.prm, index, self.n_total)
+        self.writer.flush()
+        self.schedule.frame, self.schedule.last_frame_step = index, state.step
+
+    def record(self, state: RunState) -> None:
+        _record(self.writer, self.comm, state, self.prm, self.n_total, self.wall())
+
+    def checkpoint(self, state: RunState) -> Path:
+        """Flush the result file, then checkpoint (the checkpoint holds the
+        file's series lengths, so a restart can cut the file back to them)."""
+        if self.last_checkpoint is not None and self.last_checkpoint_step == state.step:
+            return self.last_checkpoint
+        self.writer.flush()
+        self.schedule.series_lengths = self.writer.series_lengths()
+        self.schedule.last_checkpoint_wall = self.wall()
+        # the file records the run's wall time so far: a restart continues the clock
+        sched = dataclasses.replace(self.schedule, wall_offset=self.schedule.last_checkpoint_wall)
+        snap = Snapshot(state.owned, state.t, state.step, state.dt, state.bodies)
+        self.last_checkpoint = restart_io.save_checkpoint(self.out_dir, self.comm, snap, sched,
+                                                          self.cfg, self.n_total)
+        self.last_checkpoint_step = state.step
+        return self.last_checkpoint
+
+    def blow_up(self, exc: BlowUpError | MigrationError, failed_step: int) -> PsphError:
+        """Write the last good state (collective) and name the failing step."""
+        good = self.last_good.snapshot if self.last_good is not None else None
+        step = failed_step
+        where = "; no state written (guard.keep_last_good = false)"
+        if good is not None:
+            self.writer.flush()
+            path = self.out_dir / "blowup.h5"
+            restart_io.save(path, self.comm, good, self.schedule, self.cfg, self.n_total,
+                            extra={"cause": str(exc), "failed_step": step})
+            where = f"; the last good state (step {good.step}, t = {good.t:.6g} s) is in {path}"
+        return type(exc)(f"blow-up in step {step}: {exc}{where}")

@@ -21,6 +21,7 @@ from psph.physics.body import (BodyState, RigidBody, body_particle_forces, place
 from psph.physics.boundary import extrapolate_boundary
 from psph.physics.density import REINITIALISING, paei_density, shepard_density
 from psph.physics.fluid import BODY, FLUID, PRESSURE_FORMS, eos_pressure, fluid_rates
+from psph.physics.guard import CAUSES, DENSITY_HIGH, DENSITY_LOW, first_unphysical
 from psph.physics.integrate import drift, half_kick, max_speed2, predict, time_step
 from psph.physics.kernels import KERNEL_IDS
 
@@ -47,10 +48,16 @@ class SolverParams:
     paei_boundary: bool = False
     delta: float = 0.0  # delta-SPH coefficient, 0 unless correction == "delta"
     bodies: tuple[RigidBody, ...] = ()
+    # blow-up guard (psph.physics.guard): fluid density band [kg/m3], dt floor [s],
+    # domain box (x0, x1, y0, y1) [m]
+    rho_band: tuple[float, float] = (0.0, math.inf)
+    dt_floor: float = 0.0
+    box: tuple[float, float, float, float] = (-math.inf, math.inf, -math.inf, math.inf)
 
     @classmethod
-    def from_config(cls, cfg: Config, bodies: tuple[RigidBody, ...] = ()) -> "SolverParams":
-        f = cfg.fluid
+    def from_config(cls, cfg: Config, bodies: tuple[RigidBody, ...] = (),
+                    box: tuple[float, float, float, float] | None = None) -> "SolverParams":
+        f, g = cfg.fluid, cfg.guard
         c0 = cfg.c0
         return cls(h=cfg.h, kernel=KERNEL_IDS[cfg.numerics.kernel], c0=c0, rho0=f.rho0,
                    b=c0 * c0 * f.rho0 / f.gamma, gamma=f.gamma, alpha=f.alpha, nu=f.nu,
@@ -60,7 +67,9 @@ class SolverParams:
                    paei_half_width=cfg.density.paei_half_width * cfg.h,
                    paei_boundary=cfg.density.paei_boundary,
                    delta=cfg.density.delta if cfg.density.correction == "delta" else 0.0,
-                   bodies=bodies)
+                   bodies=bodies, rho_band=(g.density_min * f.rho0, g.density_max * f.rho0),
+                   dt_floor=g.dt_min_fraction * cfg.numerics.cfl * cfg.h / c0,
+                   box=box if box is not None else cls.box)
 
 
 @dataclass
@@ -162,12 +171,35 @@ def correct_density(dom: StripDomain, owned: Particles, prm: SolverParams) -> No
 
 
 def next_dt(dom: StripDomain, owned: Particles, amax: float, prm: SolverParams) -> float:
-    """The global adaptive time step; a non-finite rate is a blow-up on every rank."""
+    """The global adaptive time step; a non-finite rate or a step below the
+    floor prm.dt_floor is a blow-up on every rank (the reduced values agree)."""
     vmax = math.sqrt(max_speed2(owned.vx, owned.vy, owned.kind))
     gmax = dom.comm.max(np.array([amax, vmax]))
     if not np.all(np.isfinite(gmax)):
         raise BlowUpError("non-finite acceleration or velocity (the time step collapsed)")
-    return time_step(prm.cfl, prm.h, prm.c0, float(gmax[1]), float(gmax[0]), prm.nu)
+    dt = time_step(prm.cfl, prm.h, prm.c0, float(gmax[1]), float(gmax[0]), prm.nu)
+    if dt < prm.dt_floor:
+        raise BlowUpError(f"the time step collapsed: dt = {dt:.3e} s is below the floor "
+                          f"{prm.dt_floor:.3e} s (guard.dt_min_fraction; max |v| = {gmax[1]:.3e} m/s, "
+                          f"max |a| = {gmax[0]:.3e} m/s2)")
+    return dt
+
+
+def check_state(dom: StripDomain, owned: Particles, prm: SolverParams) -> None:
+    """The blow-up guard (psph.physics.guard) over all ranks: if any rank
+    holds an unsound particle, every rank raises the same BlowUpError naming
+    the cause, the particle's gid and its position (the lowest failing rank's)."""
+    o = owned
+    i, cause = first_unphysical(o.x, o.y, o.vx, o.vy, o.rho, o.ax, o.ay, o.drho, o.kind,
+                                *prm.box, *prm.rho_band)
+    problem = None
+    if i >= 0:
+        band = (f" (guard band {prm.rho_band[0]:.6g} to {prm.rho_band[1]:.6g})"
+                if cause in (DENSITY_LOW, DENSITY_HIGH) else "")
+        problem = (f"{CAUSES[cause]}: particle gid {o.gid[i]} (kind {o.kind[i]}) at "
+                   f"x = {o.x[i]:.6g}, y = {o.y[i]:.6g} m, v = ({o.vx[i]:.4g}, {o.vy[i]:.4g}) m/s, "
+                   f"rho = {o.rho[i]:.6g} kg/m3{band}")
+    dom.raise_everywhere(("BlowUpError", problem) if problem else None)
 
 
 def initialise(dom: StripDomain, owned: Particles, prm: SolverParams,
@@ -205,6 +237,7 @@ def advance(state: RunState, dom: StripDomain, prm: SolverParams, dt: float) -> 
     if prm.correction in REINITIALISING and state.step % prm.correction_every == 0:
         correct_density(dom, o, prm)
     tm["density"] = tm.get("density", 0.0) + (clock() - t4)
+    check_state(dom, o, prm)
     state.dt = next_dt(dom, o, amax, prm)
     tm["integrate"] = tm.get("integrate", 0.0) + (t1 - t0) + (t4 - t3)
     tm["migrate"] = tm.get("migrate", 0.0) + (t2 - t1)

@@ -49,6 +49,10 @@ def test_bare_string_override():
     ({"numerics": {"dx": 0.2}}, ["numerics.dx", "too coarse"]),
     ({"fluid": 3}, ["[fluid]", "table"]),
     ({"output": {"interval": 1e-300}}, ["output.interval", "at most 100000"]),
+    ({"guard": {"density_min": 1.0, "density_max": 1.0}}, ["guard.density_min", "guard.density_max"]),
+    ({"guard": {"density_min": 1.2}}, ["guard.density_min", "must be <= 1.0"]),
+    ({"output": {"checkpoint_keep": 0}}, ["output.checkpoint_keep", "must be >= 1"]),
+    ({"output": {"checkpoint_seconds": -5}}, ["output.checkpoint_seconds", "must be >= 0"]),
 ])
 def test_bad_values_name_key_and_allowed(sections, words):
     with pytest.raises(ConfigError) as err:

@@ -7,22 +7,10 @@ import numpy as np
 import pytest
 
 from conftest import run_psph
+from result_files import assert_same_results, datasets
 
 STEPS = 300
-UNRANKED_ATTRS = {"n_ranks"}        # the rank count is recorded, by design
-UNRANKED_SERIES = {"wall_time"}     # wall-clock time is not a result
-
-
-def datasets(path):
-    out = {}
-    with h5py.File(path, "r") as f:
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset) and name.split("/")[-1] not in UNRANKED_SERIES:
-                out[name] = obj[()]
-        f.visititems(visit)
-        attrs = {k: v for k, v in f.attrs.items() if k not in UNRANKED_ATTRS}
-        frame_attrs = {k: dict(f["frames"][k].attrs) for k in f["frames"]}
-    return out, attrs, frame_attrs
+UNRANKED_ATTRS = {"n_ranks", "run_id"}  # the rank count is recorded by design; run_id is unique
 
 
 def run_ranks(base, correction, rank_counts, case="dam_break", interval=0.004):
@@ -44,16 +32,12 @@ def runs(tmp_path_factory):
 
 
 def assert_identical(path_a, path_b):
-    ref, ref_attrs, ref_frames = datasets(path_a)
-    got, got_attrs, got_frames = datasets(path_b)
-    assert sorted(got) == sorted(ref)
-    assert any(k.startswith("frames/") for k in ref) and "diagnostics/step" in ref
+    ref = assert_same_results(path_a, path_b)
     assert ref["diagnostics/step"][-1] == STEPS
-    for name in ref:
-        assert got[name].dtype == ref[name].dtype, name
-        assert np.array_equal(got[name], ref[name]), name  # bit for bit, every row
-    assert got_attrs.keys() == ref_attrs.keys()
-    assert got_frames == ref_frames
+    attrs_a, attrs_b = (datasets(p)[1] for p in (path_a, path_b))
+    for key in attrs_a.keys() - UNRANKED_ATTRS:
+        assert attrs_a[key] == attrs_b[key], key
+    assert attrs_a.keys() == attrs_b.keys()
 
 
 @pytest.mark.parametrize("ranks", [2, 3])

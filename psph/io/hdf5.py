@@ -54,6 +54,41 @@ class ResultWriter:
         self.file.create_group("frames")
         self._series: dict[str, dict[str, list]] = {}
 
+    @classmethod
+    def resume(cls, path: str | Path, mpi_comm: Any, n_frames: int,
+               series_lengths: Mapping[str, int], run_id: str) -> "ResultWriter":
+        """Reopen a result file to continue a run from a checkpoint: keep the
+        first ``n_frames`` frames and the first ``series_lengths["group/name"]``
+        records of each time series (what the file held when the checkpoint
+        was written), drop whatever came later.  The file must carry the
+        checkpoint's ``run_id``: a result file of another run is never touched."""
+        self = cls.__new__(cls)
+        self.path = Path(path)
+        self.rank = mpi_comm.Get_rank()
+        if not self.path.is_file():
+            raise OutputError(f"cannot restart: the result file {self.path} does not exist")
+        self.file = open_parallel(self.path, "r+", mpi_comm)
+        self._series = {}
+        try:
+            found = self.file.attrs.get("run_id", "")
+            found = found.decode() if isinstance(found, bytes) else str(found)
+            if found != run_id:
+                raise OutputError(f"cannot restart into {self.path}: it holds another run "
+                                  f"(run_id {found or 'none'}, the checkpoint's is {run_id}); "
+                                  f"choose an empty --out folder")
+            _truncate(self.file, n_frames, series_lengths)
+        except OutputError:
+            self.file.close()
+            raise
+        self.file.flush()
+        return self
+
+    def series_lengths(self) -> dict[str, int]:
+        """Records written so far per time series dataset ("group/name");
+        call after :meth:`flush`."""
+        return {f"{g}/{n}": int(self.file[g][n].shape[0])
+                for g in self._series if g in self.file for n in self.file[g]}
+
     # ---------------------------------------------------------- frames
     def write_frame(self, index: int, time: float, step: int, n_total: int,
                     lo: int, block: Mapping[str, np.ndarray]) -> None:
@@ -97,6 +132,24 @@ class ResultWriter:
         if self.file.id.valid:
             self.flush()
             self.file.close()
+
+
+def _truncate(f: h5py.File, n_frames: int, series_lengths: Mapping[str, int]) -> None:
+    """Drop frames from index n_frames on and shorten the series (collective)."""
+    names = sorted(f["frames"]) if "frames" in f else []
+    if len(names) < n_frames or names[:n_frames] != [f"{i:06d}" for i in range(n_frames)]:
+        raise OutputError(f"cannot restart: {f.filename} holds {len(names)} frames, "
+                          f"the checkpoint expects frames 0..{n_frames - 1}")
+    for name in names[n_frames:]:
+        del f["frames"][name]
+    for key, length in series_lengths.items():
+        group, name = key.split("/")
+        if group not in f or name not in f[group] or f[group][name].shape[0] < length:
+            raise OutputError(f"cannot restart: {f.filename} has fewer than {length} /{key} records")
+        f[group][name].resize(length, axis=0)
+    groups = {k.split("/")[0] for k in series_lengths}
+    for group in set(f) - groups - {"frames"}:  # series first recorded after the checkpoint
+        del f[group]
 
 
 def _write_rows_collective(dset: h5py.Dataset, lo: int, data: np.ndarray) -> None:

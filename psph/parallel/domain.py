@@ -90,6 +90,16 @@ class StripDomain:
         self.sort(owned)
         return owned
 
+    def adopt(self, particles: Particles) -> Particles:
+        """Take over particles held by arbitrary ranks (e.g. slabs of a
+        checkpoint read in gid order): balance the cuts on them and hand each
+        particle to the rank that owns its column."""
+        _, _, first_out = self.columns_rows(particles.x, particles.y)
+        self.raise_everywhere(_outside(particles, first_out, "lies outside"))
+        self.cuts = strips.balanced_cuts(self.column_weights(particles), self.comm.size,
+                                         HALO_COLUMNS)
+        return self._move(particles, allow_far=True)
+
     def local_load(self, owned: Particles) -> float:
         """This rank's cost: fluid particles 1, boundary particles boundary_weight."""
         n_fluid = int(np.count_nonzero(owned.kind == 0))
@@ -115,11 +125,7 @@ class StripDomain:
     def _move(self, owned: Particles, allow_far: bool) -> Particles:
         t0 = time.perf_counter()
         ix, _, first_out = self.columns_rows(owned.x, owned.y)
-        problem = None
-        if first_out >= 0:
-            k = first_out
-            problem = ("BlowUpError", f"particle gid {owned.gid[k]} left the domain at "
-                       f"x = {owned.x[k]:.6g}, y = {owned.y[k]:.6g} m")
+        problem = _outside(owned, first_out, "left")
         dest = strips.owner_of_columns(self.cuts, ix) if first_out < 0 else np.full(owned.n, self.comm.rank)
         if problem is None and not allow_far:
             far = np.nonzero(np.abs(dest - self.comm.rank) > 1)[0]
@@ -127,7 +133,7 @@ class StripDomain:
                 k = far[0]
                 problem = ("MigrationError", f"particle gid {owned.gid[k]} at x = {owned.x[k]:.6g} m "
                            f"skipped a whole strip in one step (rank {self.comm.rank} -> {dest[k]})")
-        self._raise_everywhere(problem)
+        self.raise_everywhere(problem)
         if self.comm.size > 1:
             leaving = dest != self.comm.rank
             rows = pack([getattr(owned, f) for f in ALL_FIELDS], leaving)
@@ -139,7 +145,9 @@ class StripDomain:
         self.seconds["sort"] += time.perf_counter() - t1
         return owned
 
-    def _raise_everywhere(self, problem: tuple[str, str] | None) -> None:
+    def raise_everywhere(self, problem: tuple[str, str] | None) -> None:
+        """Collective: if any rank has a (error class name, message) problem,
+        every rank raises the lowest failing rank's error."""
         if not self.comm.any(problem is not None):
             return
         for p in self.comm.allgather(problem):
@@ -209,6 +217,14 @@ class StripDomain:
             arr[:o0] = from_left[:, c]
             arr[o1:] = from_right[:, c]
         self.seconds["halo"] += time.perf_counter() - t0
+
+
+def _outside(particles: Particles, k: int, verb: str) -> tuple[str, str] | None:
+    """The problem report for particle k outside the lattice (k < 0: none)."""
+    if k < 0:
+        return None
+    return ("BlowUpError", f"particle gid {particles.gid[k]} {verb} the domain at "
+            f"x = {particles.x[k]:.6g}, y = {particles.y[k]:.6g} m")
 
 
 def unpack_particles(rows: np.ndarray) -> Particles:

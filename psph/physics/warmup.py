@@ -10,6 +10,7 @@ from psph.physics.body import body_particle_forces
 from psph.physics.boundary import extrapolate_boundary
 from psph.physics.density import paei_density, shepard_density
 from psph.physics.fluid import eos_pressure, fluid_rates
+from psph.physics.guard import first_unphysical
 from psph.physics.integrate import drift, half_kick, max_speed2, predict
 from psph.physics.neighbours import canonical_permutation, cell_columns_rows, cell_start_of_sorted
 
@@ -40,5 +41,6 @@ def compile_kernels() -> None:
     drift(x.copy(), y.copy(), z, z, kind, 0.1)
     predict(z, z, f, z, z, z, kind, 0.1)
     max_speed2(z, z, kind)
+    first_unphysical(x, y, z, z, f, z, z, z, kind, 0.0, 1.0, 0.0, 1.0, 0.5, 2.0)
     body_particle_forces(x, y, z, z, f, p, f, kind, cell, cs, 1, 1, 0, n,
                          0.1, 0, 1.0, 0.01, 1e-6, 0, z.copy(), z.copy())

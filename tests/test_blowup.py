@@ -1,0 +1,86 @@
+"""The blow-up guard: each cause, injected on rank 1 only, stops both ranks
+within seconds with exit code 3 and the cause, step, gid and position named
+once; the last good state is written and equals the uninjected run's state
+at that step."""
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import ROOT, mpi_env, run_psph
+from psph.physics.guard import (DENSITY_HIGH, DENSITY_LOW, NOT_FINITE, OUTSIDE_BOX, SOUND,
+                                first_unphysical)
+
+STEP = 20
+CAUSES = {"nan": "a non-finite (NaN or inf) field",
+          "density": "the fluid density rose above the guard band",
+          "outside": "a particle left the domain box",
+          "dt": "the time step collapsed"}
+
+
+def inject(cause, out):
+    cmd = ["mpirun", "-n", "2", "--oversubscribe", sys.executable,
+           str(ROOT / "tests" / "inject_blowup.py"), cause, str(STEP),
+           "dam_break", "--max-steps", "60", "--out", str(out), "--quiet"]
+    t0 = time.monotonic()
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=mpi_env(), cwd=str(ROOT))
+    return res, time.monotonic() - t0
+
+
+@pytest.mark.parametrize("cause", sorted(CAUSES))
+def test_injected_blowup_stops_both_ranks(tmp_path, cause):
+    res, elapsed = inject(cause, tmp_path / cause)
+    assert res.returncode == 3, res.stderr[-3000:]
+    assert res.stderr.count(CAUSES[cause]) == 1, res.stderr
+    assert res.stderr.count(f"blow-up in step {STEP}:") == 1, res.stderr
+    if cause != "dt":  # the collapsed step is global: no single particle to name
+        assert "particle gid" in res.stderr and "x = " in res.stderr
+    assert "Traceback" not in res.stderr
+    assert elapsed < 60, elapsed
+    with h5py.File(tmp_path / cause / "result.h5", "r") as f:  # closed cleanly
+        assert "000000" in f["frames"]
+
+
+def test_last_good_state_is_the_state_before_the_failing_step(tmp_path):
+    res, _ = inject("nan", tmp_path / "bad")
+    assert res.returncode == 3
+    ok = run_psph(["dam_break", "--max-steps", str(STEP - 1), "--out", str(tmp_path / "good"),
+                   "--set", f"output.checkpoint_every={STEP - 1}", "--quiet"])
+    assert ok.returncode == 0, ok.stderr
+    with h5py.File(tmp_path / "bad" / "blowup.h5", "r") as dump, \
+            h5py.File(tmp_path / "good" / "checkpoints" / f"step_{STEP - 1:08d}.h5", "r") as good:
+        assert dump.attrs["step"] == good.attrs["step"] == STEP - 1
+        assert dump.attrs["failed_step"] == STEP
+        assert dump.attrs["time"] == good.attrs["time"] and dump.attrs["dt"] == good.attrs["dt"]
+        for name in good["particles"]:
+            assert np.array_equal(dump["particles"][name][()], good["particles"][name][()]), name
+
+
+def guard(**changes):
+    n = 5
+    f = {k: np.zeros(n) for k in ("x", "y", "vx", "vy", "ax", "ay", "drho")}
+    f["x"] = f["y"] = np.linspace(0.1, 0.5, n)
+    f["rho"] = np.full(n, 1000.0)
+    f["kind"] = np.array([0, 0, 1, 0, 0], np.int8)
+    for key, (i, value) in changes.items():
+        f[key] = f[key].copy()
+        f[key][i] = value
+    return first_unphysical(f["x"], f["y"], f["vx"], f["vy"], f["rho"], f["ax"], f["ay"],
+                            f["drho"], f["kind"], 0.0, 1.0, 0.0, 1.0, 700.0, 1300.0)
+
+
+@pytest.mark.parametrize("changes, expected", [
+    ({}, (-1, SOUND)),
+    ({"ay": (3, np.inf)}, (3, NOT_FINITE)),
+    ({"x": (1, np.nan)}, (1, NOT_FINITE)),
+    ({"y": (4, 1.0)}, (4, OUTSIDE_BOX)),        # the box is half-open [0, 1)
+    ({"x": (0, -1e-9)}, (0, OUTSIDE_BOX)),
+    ({"rho": (3, 699.9)}, (3, DENSITY_LOW)),
+    ({"rho": (1, 1300.1)}, (1, DENSITY_HIGH)),
+    ({"rho": (2, 5000.0)}, (-1, SOUND)),        # a wall particle's density is not the fluid's
+])
+def test_guard_kernel_names_the_first_unsound_particle(changes, expected):
+    assert tuple(guard(**changes)) == expected

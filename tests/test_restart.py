@@ -1,0 +1,115 @@
+"""Checkpoint and restart: a run interrupted at step N/2 and continued from
+its checkpoint, on the same or another rank count, equals the uninterrupted
+run bit for bit (every frame, the diagnostics and the body history).
+Launches psph (and mpirun) itself."""
+import h5py
+import pytest
+
+from conftest import run_psph
+from psph.io.checkpoint import list_checkpoints
+from result_files import assert_same_results
+
+STEPS = 240
+HALF = STEPS // 2
+CASES = {"dam_break": ["--set", "output.interval=0.004"],
+         "floating_body": ["--set", "output.interval=0.02"]}
+
+
+def psph_ok(args, ranks=0):
+    res = run_psph([*args, "--quiet"], ranks=ranks, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    return res
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def uninterrupted(request, tmp_path_factory):
+    """(case, base folder, result of the run of STEPS steps without checkpoints)."""
+    case = request.param
+    base = tmp_path_factory.mktemp(case)
+    psph_ok([case, "--max-steps", str(STEPS), *CASES[case], "--out", str(base / "ref")])
+    return case, base, base / "ref" / "result.h5"
+
+
+@pytest.mark.parametrize("ranks_before, ranks_after", [(1, 2), (2, 1)])
+def test_restart_equals_the_uninterrupted_run(uninterrupted, ranks_before, ranks_after):
+    case, base, reference = uninterrupted
+    first = base / f"first_{ranks_before}"
+    # stop at N/2 (max_steps), then continue to N from the checkpoint written at the stop
+    psph_ok([case, "--max-steps", str(HALF), *CASES[case], "--out", str(first),
+             "--set", f"output.checkpoint_every={HALF // 2}"], ranks=ranks_before)
+    checkpoint = first / "checkpoints" / f"step_{HALF:08d}.h5"
+    assert checkpoint.is_file()
+    with h5py.File(checkpoint, "r") as f:
+        assert f.attrs["n_ranks"] == ranks_before and f.attrs["step"] == HALF
+    psph_ok(["--restart", str(checkpoint), "--max-steps", str(STEPS)], ranks=ranks_after)
+    assert_same_results(reference, first / "result.h5")
+    if case == "floating_body":
+        with h5py.File(reference, "r") as f:
+            assert f["body/theta"].shape[0] > 2 and f["body/theta"][-1] != 0.0
+
+
+def test_restart_into_another_folder_copies_the_result_file(uninterrupted, tmp_path):
+    case, base, reference = uninterrupted
+    first = tmp_path / "first"
+    psph_ok([case, "--max-steps", str(STEPS), *CASES[case], "--out", str(first),
+             "--set", f"output.checkpoint_every={HALF}"])
+    assert assert_same_results(reference, first / "result.h5")  # checkpoints change nothing
+    psph_ok(["--restart", str(first / "checkpoints" / f"step_{HALF:08d}.h5"),
+             "--out", str(tmp_path / "second")], ranks=2)
+    assert_same_results(reference, tmp_path / "second" / "result.h5")
+
+
+def test_only_the_newest_checkpoints_are_kept(tmp_path):
+    out = tmp_path / "keep"
+    psph_ok(["hydrostatic", "--max-steps", "50", "--out", str(out),
+             "--set", "output.checkpoint_every=10", "--set", "output.checkpoint_keep=2"])
+    names = [p.name for p in list_checkpoints(out / "checkpoints")]
+    assert names == ["step_00000040.h5", "step_00000050.h5"]
+    assert not list((out / "checkpoints").glob("*.tmp"))
+
+
+def restart_error(args, tmp_path):
+    out = tmp_path / "base"
+    if not (out / "checkpoints").exists():
+        psph_ok(["hydrostatic", "--max-steps", "10", "--out", str(out),
+                 "--set", "output.checkpoint_every=10"])
+    ckpt = out / "checkpoints" / "step_00000010.h5"
+    return run_psph([a.replace("CKPT", str(ckpt)) for a in args], timeout=120)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["hydrostatic", "--restart", "CKPT"], "either a case or --restart"),
+    (["--restart", "CKPT", "--dx", "0.01"], "--dx cannot change on restart"),
+    (["--restart", "CKPT", "--set", "numerics.cfl=0.1"], "numerics.cfl cannot change on restart"),
+    (["--restart", "CKPT", "--set", "run.end_time=-1"], "run.end_time = -1"),
+    (["--restart", "nowhere/step_00000010.h5"], "cannot read checkpoint"),
+])
+def test_bad_restart_is_one_clean_error(tmp_path, args, message):
+    res = restart_error(args, tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count(message) == 1 and "Traceback" not in res.stderr, res.stderr
+
+
+def test_restart_never_touches_another_runs_result_file(tmp_path):
+    restart_error([], tmp_path)
+    other = tmp_path / "other"
+    psph_ok(["hydrostatic", "--max-steps", "5", "--out", str(other)])
+    before = (other / "result.h5").read_bytes()
+    res = restart_error(["--restart", "CKPT", "--out", str(other)], tmp_path)
+    assert res.returncode != 0 and "holds another run" in res.stderr, res.stderr
+    assert (other / "result.h5").read_bytes() == before
+
+
+def test_wall_clock_checkpoints(tmp_path):
+    """output.checkpoint_seconds: checkpoints by wall time, agreed over the
+    ranks (2 here), and the newest one continues to the same end."""
+    out = tmp_path / "wall"
+    psph_ok(["hydrostatic", "--max-steps", "600", "--out", str(out),
+             "--set", "output.checkpoint_seconds=0.3", "--set", "output.checkpoint_keep=100"],
+            ranks=2)
+    steps = [int(p.stem.split("_")[1]) for p in list_checkpoints(out / "checkpoints")]
+    assert len(steps) >= 3 and steps[-1] == 600, steps  # several during the run, one at the end
+    middle = out / "checkpoints" / f"step_{steps[len(steps) // 2]:08d}.h5"
+    again = tmp_path / "again"
+    psph_ok(["--restart", str(middle), "--out", str(again)])
+    assert_same_results(out / "result.h5", again / "result.h5")

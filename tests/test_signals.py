@@ -1,0 +1,116 @@
+"""Kills: a run under mpirun -n 2 stopped by SIGTERM (or SIGUSR1) at a
+random moment checkpoints, exits with code 4 and continues to the same
+result as an uninterrupted run; a SIGKILL in the middle of writing a
+checkpoint leaves the previous one intact and usable."""
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import pytest
+
+from conftest import ROOT, mpi_env, run_psph
+from psph.io.checkpoint import list_checkpoints
+from result_files import assert_same_results
+
+SEED = 20261214  # the kill moments are random, drawn reproducibly
+STEPS = 1500
+ARGS = ["dam_break", "--max-steps", str(STEPS), "--set", "output.interval=0.01"]
+
+
+def launch(args, out, env=None):
+    cmd = ["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-m", "psph", *args,
+           "--out", str(out)]
+    return subprocess.Popen(cmd, cwd=str(ROOT), env=env or mpi_env(), text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def wait_for_first_step(proc):
+    """Block until rank 0 prints its first progress line (the time loop runs)."""
+    for line in proc.stdout:
+        if line.startswith("step "):
+            return
+    raise AssertionError("the run ended before its first step")
+
+
+def ranks_of(proc):
+    out = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout
+    pids = [int(p) for p in out.split()]
+    assert len(pids) == 2, pids
+    return pids
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The uninterrupted run's result and the wall time of its time loop."""
+    out = tmp_path_factory.mktemp("sig") / "ref"
+    res = run_psph([*ARGS, "--out", str(out)], ranks=2, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    loop_seconds = float(re.search(r"particles, ([0-9.]+) s wall", res.stdout).group(1))
+    return out / "result.h5", loop_seconds
+
+
+def test_sigterm_at_random_moments_then_restart(reference, tmp_path):
+    result, loop_seconds = reference
+    rng = random.Random(SEED)
+    # SIGTERM to the ranks (what a batch system sends to every process of a
+    # job), SIGUSR1 to mpirun (forwarded without a kill), SIGTERM to mpirun
+    # (forwarded, with a SIGKILL about 1 s later: mpirun itself then exits 1)
+    plans = [("ranks", signal.SIGTERM), ("ranks", signal.SIGTERM), ("mpirun", signal.SIGUSR1),
+             ("mpirun", signal.SIGTERM)]
+    stopped = 0
+    for trial, (target, sig) in enumerate(plans):
+        out = tmp_path / f"kill{trial}"
+        proc = launch([*ARGS, "--set", "output.checkpoint_every=200"], out)
+        wait_for_first_step(proc)
+        delay = rng.uniform(0.0, 0.8 * loop_seconds)
+        time.sleep(delay)
+        for pid in ranks_of(proc) if target == "ranks" else [proc.pid]:
+            os.kill(pid, sig)
+        _, stderr = proc.communicate(timeout=120)
+        print(f"trial {trial}: {sig.name} to the {target} {delay:.2f} s into the loop: exit {proc.returncode}")
+        assert proc.returncode in ((0, 4, 1) if sig == signal.SIGTERM and target == "mpirun"
+                                   else (0, 4)), stderr[-3000:]
+        with h5py.File(out / "result.h5", "r") as f:  # readable after the stop
+            assert "frames" in f and len(f["frames"]) >= 1
+        if proc.returncode != 0:
+            stopped += 1
+            assert stderr.count(f"stopped by {signal.Signals(sig).name}") == 1, stderr
+            ckpt = re.search(r"--restart (\S+)", stderr).group(1)
+            res = run_psph(["--restart", ckpt, "--quiet"], ranks=1 + trial % 2, timeout=600)
+            assert res.returncode == 0, res.stderr[-3000:]
+        assert_same_results(result, out / "result.h5")
+    assert stopped >= 3, "the signals came too late to interrupt the runs"
+
+
+def test_sigkill_mid_checkpoint_leaves_the_previous_one_usable(tmp_path):
+    """A checkpoint every step (so most kills land inside a write); the
+    result file is not written between checkpoints (frames and diagnostics
+    at the start and the end only), so only checkpoint writes are hit."""
+    quiet_output = ["--set", "output.interval=1", "--set", "output.diagnostics_every=100000"]
+    args = ["dam_break", "--max-steps", "400", *quiet_output]
+    ref = run_psph([*args, "--out", str(tmp_path / "ref"), "--quiet"], timeout=600)
+    assert ref.returncode == 0, ref.stderr[-3000:]
+    rng = random.Random(SEED)
+    for attempt in range(20):
+        out = tmp_path / f"k{attempt}"
+        proc = launch([*args, "--set", "output.checkpoint_every=1",
+                       "--set", "output.checkpoint_keep=2"], out)
+        wait_for_first_step(proc)
+        time.sleep(rng.uniform(0.2, 1.0))
+        for pid in ranks_of(proc):
+            os.kill(pid, signal.SIGKILL)
+        proc.communicate(timeout=60)
+        if list((out / "checkpoints").glob("*.tmp")):  # killed while writing one
+            print(f"attempt {attempt}: killed inside a checkpoint write")
+            break
+    else:
+        pytest.fail("no kill landed inside a checkpoint write in 20 attempts")
+    latest = list_checkpoints(out / "checkpoints")[-1]
+    res = run_psph(["--restart", str(latest), "--quiet"], ranks=2, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert_same_results(tmp_path / "ref" / "result.h5", out / "result.h5")
