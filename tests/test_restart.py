@@ -90,6 +90,32 @@ def test_bad_restart_is_one_clean_error(tmp_path, args, message):
     assert res.stderr.count(message) == 1 and "Traceback" not in res.stderr, res.stderr
 
 
+@pytest.mark.parametrize("damage, message", [
+    ("text", "file signature not found"),
+    ("empty", "file signature not found"),
+    ("result file", "is not a psph checkpoint"),
+    ("truncated", "truncated file"),
+    ("folder", "cannot read checkpoint"),
+])
+def test_damaged_checkpoint_is_one_clean_error(tmp_path, damage, message):
+    restart_error([], tmp_path)
+    ckpt = tmp_path / "base" / "checkpoints" / "step_00000010.h5"
+    bad = tmp_path / "bad.h5"
+    if damage == "text":
+        bad.write_text("not HDF5\n")
+    elif damage == "empty":
+        bad.write_bytes(b"")
+    elif damage == "result file":
+        bad = tmp_path / "base" / "result.h5"
+    elif damage == "truncated":
+        bad.write_bytes(ckpt.read_bytes()[: ckpt.stat().st_size // 2])
+    else:
+        bad = tmp_path
+    res = run_psph(["--restart", str(bad), "--out", str(tmp_path / "x")], timeout=120)
+    assert res.returncode == 2, res.stderr
+    assert message in res.stderr and res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+
+
 def test_restart_never_touches_another_runs_result_file(tmp_path):
     restart_error([], tmp_path)
     other = tmp_path / "other"
