@@ -3,8 +3,10 @@
     python -m psph.bench --dx 0.00146 --steps 200 --ranks 1 2
 
 For each rank count it launches ``mpirun -n R python -m psph.bench --worker``
-twice with a fresh numba cache directory: the first run pays the compile
-time, the second starts from the cache.  Reported per rank count:
+once with a fresh numba cache directory (that run pays the compile time),
+then ``--repeat`` more times from the cache, the rank counts interleaved so
+that a slow spell of the (shared) machine affects all of them; the median
+cached run is reported, with the fastest in brackets.  Reported per rank count:
 particles, steps, microseconds per particle-step (wall time of the time
 loop x ranks / (particles x steps), i.e. core-microseconds; for one rank the
 plain us per particle-step), speed-up and parallel efficiency against one
@@ -66,27 +68,40 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--dx", type=float, default=0.146 / 100)
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="cached runs per rank count, interleaved; the median is reported")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
         _worker(args)
         return
-    base = None
-    print(f"dam break, dx = {args.dx:g} m, {args.steps} steps (machine: {os.cpu_count()} cores)")
-    print(f"{'ranks':>5} {'particles':>9} {'steps':>5} {'loop s':>8} {'us/p-step':>9} {'core-us':>8} "
+    print(f"dam break, dx = {args.dx:g} m, {args.steps} steps (machine: {os.cpu_count()} cores); "
+          f"median of {args.repeat} interleaved cached runs (min in brackets)")
+    print(f"{'ranks':>5} {'particles':>9} {'steps':>5} {'loop s':>14} {'us/p-step':>9} {'core-us':>8} "
           f"{'speed-up':>8} {'eff.':>5} {'comm %':>6} {'MiB/rank':>8} {'B/part':>7} {'compile s':>9} {'cached s':>8}")
+    caches = {r: tempfile.mkdtemp(prefix=f"psph-bench-numba-{r}-") for r in args.ranks}
+    try:
+        cold = {r: _launch(r, args.dx, args.steps, caches[r]) for r in args.ranks}
+        warm: dict[int, list[dict]] = {r: [] for r in args.ranks}
+        for _ in range(args.repeat):  # interleaved, so that a slow spell of the VM hits all counts
+            for r in args.ranks:
+                warm[r].append(_launch(r, args.dx, args.steps, caches[r]))
+    finally:
+        for c in caches.values():
+            shutil.rmtree(c, ignore_errors=True)
+    base = None
     for ranks in args.ranks:
-        with tempfile.TemporaryDirectory() as cache:
-            cold = _launch(ranks, args.dx, args.steps, cache)
-            warm = _launch(ranks, args.dx, args.steps, cache)
-        n, steps, loop = warm["n"], warm["steps"], warm["loop_s"]
+        runs = sorted(warm[ranks], key=lambda w: w["loop_s"])
+        mid = runs[len(runs) // 2]
+        n, steps, loop = mid["n"], mid["steps"], mid["loop_s"]
         us = loop / (n * steps) * 1e6
         base = base or loop
         speed = base / loop
-        rss = max(warm["rss_mib"])
-        print(f"{ranks:5d} {n:9d} {steps:5d} {loop:8.2f} {us:9.3f} {us * ranks:8.3f} {speed:8.2f} "
-              f"{speed / ranks:5.2f} {100 * warm['comm_s'] / loop:6.1f} {rss:8.1f} "
-              f"{rss * 2**20 * ranks / n:7.0f} {cold['compile_s']:9.2f} {warm['compile_s']:8.2f}")
+        rss = max(mid["rss_mib"])
+        loops = f"{loop:.2f} [{runs[0]['loop_s']:.2f}]"
+        print(f"{ranks:5d} {n:9d} {steps:5d} {loops:>14} {us:9.3f} {us * ranks:8.3f} {speed:8.2f} "
+              f"{speed / ranks:5.2f} {100 * mid['comm_s'] / loop:6.1f} {rss:8.1f} "
+              f"{rss * 2**20 * ranks / n:7.0f} {cold[ranks]['compile_s']:9.2f} {mid['compile_s']:8.2f}")
 
 
 if __name__ == "__main__":

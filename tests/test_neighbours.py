@@ -51,3 +51,17 @@ def test_particles_outside_the_lattice_are_reported():
     assert first_out == 2
     _, _, first_out = _cells(x[[0, 1, 3]], y[[0, 1, 3]], lat)
     assert first_out == 2  # NaN is outside too
+
+
+def test_gather_union_equals_concatenate_then_take():
+    """The one-pass gather of migration: rows of [a | b] in a given order."""
+    from psph.physics.neighbours import gather_union
+
+    rng = np.random.default_rng(11)
+    for dtype in (np.float64, np.int8, np.int64):
+        a = rng.integers(-100, 100, 50).astype(dtype)
+        b = rng.integers(-100, 100, 20).astype(dtype)
+        src = rng.permutation(70)[:60]
+        got = gather_union(a, b, src, a.size)
+        assert got.dtype == dtype
+        assert np.array_equal(got, np.concatenate([a, b])[src])

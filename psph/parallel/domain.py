@@ -19,7 +19,7 @@ from psph.parallel.comm import Comm
 from psph.parallel.halo import alltoallv_rows, exchange_with_neighbours, pack
 from psph.particles import ALL_FIELDS, NeighbourView, Particles
 from psph.physics.neighbours import (REACH, Lattice, canonical_permutation, cell_columns_rows,
-                                     cell_start_of_sorted)
+                                     cell_start_of_sorted, gather_union)
 
 HALO_COLUMNS = REACH  # lattice columns within one interaction radius of a cut
 VIEW_FIELDS = ("x", "y", "vx", "vy", "rho", "m", "kind", "gid")
@@ -134,16 +134,33 @@ class StripDomain:
                 problem = ("MigrationError", f"particle gid {owned.gid[k]} at x = {owned.x[k]:.6g} m "
                            f"skipped a whole strip in one step (rank {self.comm.rank} -> {dest[k]})")
         self.raise_everywhere(problem)
-        if self.comm.size > 1:
+        if self.comm.size == 1:
+            t1 = time.perf_counter()
+            self.sort(owned)
+        else:
             leaving = dest != self.comm.rank
             rows = pack([getattr(owned, f) for f in ALL_FIELDS], leaving)
-            arrived = alltoallv_rows(self.comm, rows, dest[leaving])
-            owned = Particles.concat([owned.take(~leaving), unpack_particles(arrived)])
-        t1 = time.perf_counter()
-        self.sort(owned)
+            arrived = unpack_particles(alltoallv_rows(self.comm, rows, dest[leaving]))
+            t1 = time.perf_counter()
+            owned = self._sorted_union(owned, np.nonzero(~leaving)[0], arrived)
         self.seconds["migrate"] += t1 - t0
         self.seconds["sort"] += time.perf_counter() - t1
         return owned
+
+    def _sorted_union(self, owned: Particles, stay: np.ndarray, arrived: Particles) -> Particles:
+        """The rows ``stay`` of ``owned`` and all of ``arrived``, in canonical
+        order, gathered in one pass per field (no intermediate concatenation)."""
+        n_stay = stay.size
+        x = np.concatenate([owned.x[stay], arrived.x])
+        y = np.concatenate([owned.y[stay], arrived.y])
+        gid = np.concatenate([owned.gid[stay], arrived.gid])
+        perm, _ = canonical_permutation(self.local_cells(x, y), gid, self.ncols * self.lattice.ny)
+        # perm indexes [stay rows | arrived rows]; src indexes [owned rows | arrived rows]
+        src = perm + (owned.n - n_stay)
+        is_stay = perm < n_stay
+        src[is_stay] = stay[perm[is_stay]]
+        return Particles(**{f: gather_union(getattr(owned, f), getattr(arrived, f), src, owned.n)
+                            for f in ALL_FIELDS})
 
     def raise_everywhere(self, problem: tuple[str, str] | None) -> None:
         """Collective: if any rank has a (error class name, message) problem,

@@ -117,6 +117,17 @@ def canonical_permutation(cell, gid, n_cells):
 
 
 @njit(cache=True)
+def gather_union(a, b, src, na):
+    """out[k] = a[src[k]] if src[k] < na else b[src[k] - na]: rows of the
+    concatenation [a | b] in the order src, without forming it."""
+    out = np.empty(src.size, a.dtype)
+    for k in range(src.size):
+        s = src[k]
+        out[k] = a[s] if s < na else b[s - na]
+    return out
+
+
+@njit(cache=True)
 def cell_start_of_sorted(cell, n_cells):
     """cell_start of an array already sorted by cell."""
     cell_start = np.zeros(n_cells + 1, dtype=np.int64)

@@ -12,7 +12,8 @@ from psph.physics.density import paei_density, shepard_density
 from psph.physics.fluid import eos_pressure, fluid_rates
 from psph.physics.guard import first_unphysical
 from psph.physics.integrate import drift, half_kick, max_speed2, predict
-from psph.physics.neighbours import canonical_permutation, cell_columns_rows, cell_start_of_sorted
+from psph.physics.neighbours import (canonical_permutation, cell_columns_rows, cell_start_of_sorted,
+                                     gather_union)
 
 
 def compile_kernels() -> None:
@@ -29,6 +30,8 @@ def compile_kernels() -> None:
     cell = np.zeros(n, np.int64)
     canonical_permutation(cell, gid, 1)
     cs = cell_start_of_sorted(cell, 1)
+    for a in (x, kind, gid):  # the dtypes of the particle fields
+        gather_union(a, a, gid, n)
     p = np.zeros(n)
     eos_pressure(f.copy(), kind, 1.0, 1.0, 7.0, p)
     extrapolate_boundary(x, y, f.copy(), p, kind, cell, cs, 1, 1, 0, n,
