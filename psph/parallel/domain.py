@@ -124,20 +124,18 @@ class StripDomain:
 
     def _move(self, owned: Particles, allow_far: bool) -> Particles:
         t0 = time.perf_counter()
-        ix, _, first_out = self.columns_rows(owned.x, owned.y)
+        ix, iy, first_out = self.columns_rows(owned.x, owned.y)
         problem = _outside(owned, first_out, "left")
-        dest = strips.owner_of_columns(self.cuts, ix) if first_out < 0 else np.full(owned.n, self.comm.rank)
-        if problem is None and not allow_far:
-            far = np.nonzero(np.abs(dest - self.comm.rank) > 1)[0]
-            if far.size:
-                k = far[0]
-                problem = ("MigrationError", f"particle gid {owned.gid[k]} at x = {owned.x[k]:.6g} m "
-                           f"skipped a whole strip in one step (rank {self.comm.rank} -> {dest[k]})")
-        self.raise_everywhere(problem)
-        if self.comm.size == 1:
+        if self.comm.size == 1:  # nowhere to go: only the domain check
+            self.raise_everywhere(problem)
             t1 = time.perf_counter()
-            self.sort(owned)
+            self.sort(owned, (ix - self.col0) * self.lattice.ny + iy)
         else:
+            dest = (strips.owner_of_columns(self.cuts, ix) if first_out < 0
+                    else np.full(owned.n, self.comm.rank))
+            if problem is None and not allow_far:
+                problem = self._far_jump(owned, dest)
+            self.raise_everywhere(problem)
             leaving = dest != self.comm.rank
             rows = pack([getattr(owned, f) for f in ALL_FIELDS], leaving)
             arrived = unpack_particles(alltoallv_rows(self.comm, rows, dest[leaving]))
@@ -146,6 +144,15 @@ class StripDomain:
         self.seconds["migrate"] += t1 - t0
         self.seconds["sort"] += time.perf_counter() - t1
         return owned
+
+    def _far_jump(self, owned: Particles, dest: np.ndarray) -> tuple[str, str] | None:
+        """A particle whose new owner is not this rank or a neighbour."""
+        far = np.nonzero(np.abs(dest - self.comm.rank) > 1)[0]
+        if not far.size:
+            return None
+        k = far[0]
+        return ("MigrationError", f"particle gid {owned.gid[k]} at x = {owned.x[k]:.6g} m "
+                f"skipped a whole strip in one step (rank {self.comm.rank} -> {dest[k]})")
 
     def _sorted_union(self, owned: Particles, stay: np.ndarray, arrived: Particles) -> Particles:
         """The rows ``stay`` of ``owned`` and all of ``arrived``, in canonical
@@ -173,18 +180,23 @@ class StripDomain:
                 raise cls(p[1])
 
     # ------------------------------------------------------------- order
-    def sort(self, owned: Particles) -> None:
-        """Put the owned particles in canonical (cell, gid) order, in place."""
+    def sort(self, owned: Particles, cell: np.ndarray | None = None) -> None:
+        """Put the owned particles in canonical (cell, gid) order, in place
+        (``cell``: their local cells, if already known)."""
         if owned.n == 0:
             return
-        cell = self.local_cells(owned.x, owned.y)
+        if cell is None:
+            cell = self.local_cells(owned.x, owned.y)
         perm, _ = canonical_permutation(cell, owned.gid, self.ncols * self.lattice.ny)
         owned.reorder(perm)
 
     # -------------------------------------------------------------- halo
     def _halo_slices(self, owned: Particles) -> tuple[slice, slice]:
         """Owned rows in the first and the last column of the strip (owned is
-        sorted, so these are a prefix and a suffix)."""
+        sorted, so these are a prefix and a suffix).  With one rank there is
+        no neighbour to send them to."""
+        if self.comm.size == 1:
+            return slice(0, 0), slice(owned.n, owned.n)
         ix, _, _ = self.columns_rows(owned.x, owned.y)
         r = self.comm.rank
         left_end = int(np.searchsorted(ix, self.cuts[r] + HALO_COLUMNS, side="left"))
