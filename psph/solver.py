@@ -178,11 +178,25 @@ def next_dt(dom: StripDomain, owned: Particles, amax: float, prm: SolverParams) 
     if not np.all(np.isfinite(gmax)):
         raise BlowUpError("non-finite acceleration or velocity (the time step collapsed)")
     dt = time_step(prm.cfl, prm.h, prm.c0, float(gmax[1]), float(gmax[0]), prm.nu)
-    if dt < prm.dt_floor:
+    if dt < prm.dt_floor:  # the same on every rank: name the particles that set it
+        fastest = dom.comm.allgather(_extreme_particle(owned, owned.vx, owned.vy))
+        pushed = dom.comm.allgather(_extreme_particle(owned, owned.ax, owned.ay))
         raise BlowUpError(f"the time step collapsed: dt = {dt:.3e} s is below the floor "
-                          f"{prm.dt_floor:.3e} s (guard.dt_min_fraction; max |v| = {gmax[1]:.3e} m/s, "
-                          f"max |a| = {gmax[0]:.3e} m/s2)")
+                          f"{prm.dt_floor:.3e} s (guard.dt_min_fraction); fastest: {max(fastest)[1]}; "
+                          f"largest acceleration: {max(pushed)[1]}")
     return dt
+
+
+def _extreme_particle(o: Particles, ux: np.ndarray, uy: np.ndarray) -> tuple[float, str]:
+    """(|u|, description) of this rank's fluid particle with the largest |u|."""
+    fluid = np.nonzero(o.kind == FLUID)[0]
+    if fluid.size == 0:
+        return (-1.0, "none")
+    mag = np.hypot(ux[fluid], uy[fluid])
+    k = fluid[int(np.argmax(mag))]
+    return (float(mag.max()), f"particle gid {o.gid[k]} at x = {o.x[k]:.6g}, y = {o.y[k]:.6g} m "
+                              f"(|v| = {math.hypot(o.vx[k], o.vy[k]):.3e} m/s, "
+                              f"|a| = {math.hypot(o.ax[k], o.ay[k]):.3e} m/s2)")
 
 
 def check_state(dom: StripDomain, owned: Particles, prm: SolverParams) -> None:

@@ -36,8 +36,9 @@ def test_injected_blowup_stops_both_ranks(tmp_path, cause):
     assert res.returncode == 3, res.stderr[-3000:]
     assert res.stderr.count(CAUSES[cause]) == 1, res.stderr
     assert res.stderr.count(f"blow-up in step {STEP}:") == 1, res.stderr
-    if cause != "dt":  # the collapsed step is global: no single particle to name
-        assert "particle gid" in res.stderr and "x = " in res.stderr
+    assert "particle gid" in res.stderr and "x = " in res.stderr
+    if cause == "dt":  # the injected particle is the one that set the step
+        assert "fastest: particle gid" in res.stderr and "|v| = 1.000e+05 m/s" in res.stderr
     assert "Traceback" not in res.stderr
     assert elapsed < 60, elapsed
     with h5py.File(tmp_path / cause / "result.h5", "r") as f:  # closed cleanly
