@@ -130,11 +130,12 @@ def test_wall_clock_checkpoints(tmp_path):
     """output.checkpoint_seconds: checkpoints by wall time, agreed over the
     ranks (2 here), and the newest one continues to the same end."""
     out = tmp_path / "wall"
-    psph_ok(["hydrostatic", "--max-steps", "600", "--out", str(out),
-             "--set", "output.checkpoint_seconds=0.3", "--set", "output.checkpoint_keep=100"],
+    # 1500 steps take about 3 s here: about 12 checkpoints, and 3 even on a machine 4x faster
+    psph_ok(["hydrostatic", "--max-steps", "1500", "--out", str(out),
+             "--set", "output.checkpoint_seconds=0.25", "--set", "output.checkpoint_keep=100"],
             ranks=2)
     steps = [int(p.stem.split("_")[1]) for p in list_checkpoints(out / "checkpoints")]
-    assert len(steps) >= 3 and steps[-1] == 600, steps  # several during the run, one at the end
+    assert len(steps) >= 3 and steps[-1] == 1500, steps  # several during the run, one at the end
     middle = out / "checkpoints" / f"step_{steps[len(steps) // 2]:08d}.h5"
     again = tmp_path / "again"
     psph_ok(["--restart", str(middle), "--out", str(again)])
