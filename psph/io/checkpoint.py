@@ -27,7 +27,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from psph.errors import OutputError
-from psph.io.hdf5 import _write_rows_collective, open_parallel
+from psph.io.hdf5 import decoded_attrs, open_parallel, write_rows_collective
 
 FORMAT = "psph-checkpoint"
 FORMAT_VERSION = 1
@@ -64,7 +64,7 @@ def write_checkpoint(path: str | Path, mpi_comm: Any, attrs: Mapping[str, Any], 
         group = f.create_group("particles")
         for name, values in columns.items():
             dset = group.create_dataset(name, shape=(n_total,), dtype=values.dtype)
-            _write_rows_collective(dset, lo, np.ascontiguousarray(values))
+            write_rows_collective(dset, lo, np.ascontiguousarray(values))
         f.create_dataset("bodies", data=np.asarray(bodies, dtype=np.float64).reshape(-1, 9))
     finally:
         f.close()
@@ -103,7 +103,7 @@ def read_checkpoint(path: str | Path, mpi_comm: Any, lo: int, hi: int
         raise OutputError(f"checkpoint {p} does not exist")
     f = open_parallel(p, "r", mpi_comm)
     try:
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        attrs = decoded_attrs(f)
         if attrs.get("format") != FORMAT or attrs.get("format_version") != FORMAT_VERSION:
             raise OutputError(f"{p} is not a psph checkpoint (format {FORMAT} version {FORMAT_VERSION})")
         if "particles" not in f or "bodies" not in f:
@@ -124,7 +124,7 @@ def read_checkpoint_attrs(path: str | Path) -> dict[str, Any]:
     p = Path(path)
     try:
         with h5py.File(str(p), "r") as f:
-            attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+            attrs = decoded_attrs(f)
     except OSError as exc:
         raise OutputError(f"cannot read checkpoint {p}: {exc}") from None
     if attrs.get("format") != FORMAT:

@@ -45,13 +45,16 @@ def open_parallel(path: str | Path, mode: str, mpi_comm: Any) -> h5py.File:
 class ResultWriter:
     """Collective writer of one result file."""
 
-    def __init__(self, path: str | Path, mpi_comm: Any, attrs: Mapping[str, Any]) -> None:
+    def __init__(self, path: str | Path, mpi_comm: Any, attrs: Mapping[str, Any] | None = None,
+                 mode: str = "w") -> None:
+        """A new result file (mode "w", with the root ``attrs``), or an
+        existing one reopened (mode "r+", see :meth:`resume`)."""
         self.path = Path(path)
         self.rank = mpi_comm.Get_rank()
-        self.file = open_parallel(self.path, "w", mpi_comm)
-        for k, v in attrs.items():
-            self.file.attrs[k] = v
-        self.file.create_group("frames")
+        self.file = open_parallel(self.path, mode, mpi_comm)
+        if mode == "w":
+            self.file.attrs.update(attrs or {})
+            self.file.create_group("frames")
         self._series: dict[str, dict[str, list]] = {}
 
     @classmethod
@@ -62,16 +65,11 @@ class ResultWriter:
         records of each time series (what the file held when the checkpoint
         was written), drop whatever came later.  The file must carry the
         checkpoint's ``run_id``: a result file of another run is never touched."""
-        self = cls.__new__(cls)
-        self.path = Path(path)
-        self.rank = mpi_comm.Get_rank()
-        if not self.path.is_file():
-            raise OutputError(f"cannot restart: the result file {self.path} does not exist")
-        self.file = open_parallel(self.path, "r+", mpi_comm)
-        self._series = {}
+        if not Path(path).is_file():
+            raise OutputError(f"cannot restart: the result file {path} does not exist")
+        self = cls(path, mpi_comm, mode="r+")
         try:
-            found = self.file.attrs.get("run_id", "")
-            found = found.decode() if isinstance(found, bytes) else str(found)
+            found = str(decoded_attrs(self.file).get("run_id", ""))
             if found != run_id:
                 raise OutputError(f"cannot restart into {self.path}: it holds another run "
                                   f"(run_id {found or 'none'}, the checkpoint's is {run_id}); "
@@ -99,7 +97,7 @@ class ResultWriter:
         for name, (shape, dtype) in FRAME_FIELDS.items():
             dset = group.create_dataset(name, shape=(n_total, *shape), dtype=dtype)
             data = np.ascontiguousarray(block[name], dtype=dtype)
-            _write_rows_collective(dset, lo, data)
+            write_rows_collective(dset, lo, data)
 
     # ----------------------------------------------------- time series
     def record(self, series: str, values: Mapping[str, Any]) -> None:
@@ -152,7 +150,7 @@ def _truncate(f: h5py.File, n_frames: int, series_lengths: Mapping[str, int]) ->
         del f[group]
 
 
-def _write_rows_collective(dset: h5py.Dataset, lo: int, data: np.ndarray) -> None:
+def write_rows_collective(dset: h5py.Dataset, lo: int, data: np.ndarray) -> None:
     """Collective write of rows [lo, lo + n); a rank with no rows takes part
     with an empty selection."""
     n = data.shape[0]
@@ -193,4 +191,9 @@ def read_series(path: str | Path, series: str) -> dict[str, np.ndarray]:
 
 def read_attrs(path: str | Path) -> dict[str, Any]:
     with h5py.File(str(path), "r") as f:
-        return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        return decoded_attrs(f)
+
+
+def decoded_attrs(obj: h5py.File | h5py.Group) -> dict[str, Any]:
+    """The attributes of a file or group, byte strings decoded."""
+    return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in obj.attrs.items()}

@@ -140,7 +140,9 @@ class StripDomain:
             rows = pack([getattr(owned, f) for f in ALL_FIELDS], leaving)
             arrived = unpack_particles(alltoallv_rows(self.comm, rows, dest[leaving]))
             t1 = time.perf_counter()
-            owned = self._sorted_union(owned, np.nonzero(~leaving)[0], arrived)
+            stay = np.nonzero(~leaving)[0]
+            stay_cells = (ix[stay] - self.col0) * self.lattice.ny + iy[stay]
+            owned = self._sorted_union(owned, stay, stay_cells, arrived)
         self.seconds["migrate"] += t1 - t0
         self.seconds["sort"] += time.perf_counter() - t1
         return owned
@@ -154,14 +156,15 @@ class StripDomain:
         return ("MigrationError", f"particle gid {owned.gid[k]} at x = {owned.x[k]:.6g} m "
                 f"skipped a whole strip in one step (rank {self.comm.rank} -> {dest[k]})")
 
-    def _sorted_union(self, owned: Particles, stay: np.ndarray, arrived: Particles) -> Particles:
-        """The rows ``stay`` of ``owned`` and all of ``arrived``, in canonical
-        order, gathered in one pass per field (no intermediate concatenation)."""
+    def _sorted_union(self, owned: Particles, stay: np.ndarray, stay_cells: np.ndarray,
+                      arrived: Particles) -> Particles:
+        """The rows ``stay`` of ``owned`` (local cells ``stay_cells``) and all
+        of ``arrived``, in canonical order, gathered in one pass per field (no
+        intermediate concatenation)."""
         n_stay = stay.size
-        x = np.concatenate([owned.x[stay], arrived.x])
-        y = np.concatenate([owned.y[stay], arrived.y])
+        cells = np.concatenate([stay_cells, self.local_cells(arrived.x, arrived.y)])
         gid = np.concatenate([owned.gid[stay], arrived.gid])
-        perm, _ = canonical_permutation(self.local_cells(x, y), gid, self.ncols * self.lattice.ny)
+        perm, _ = canonical_permutation(cells, gid, self.ncols * self.lattice.ny)
         # perm indexes [stay rows | arrived rows]; src indexes [owned rows | arrived rows]
         src = perm + (owned.n - n_stay)
         is_stay = perm < n_stay
