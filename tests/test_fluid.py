@@ -107,3 +107,50 @@ def test_rates_equal_the_formulas(kernel, form, delta):
     np.testing.assert_allclose(ax, ex, rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(ay, ey - 9.81, rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(dr, er, rtol=0, atol=1e-12 * np.max(np.abs(er)))
+
+
+def _strip_of(view, c1, c2):
+    """The sub-view a rank owning lattice columns [c1, c2) of ``view`` would
+    hold: those columns plus one ghost column either side (HALO_COLUMNS = 1).
+    The view is in canonical order with x-major cells, so it is a slice."""
+    from psph.physics.neighbours import REACH, cell_start_of_sorted
+    ny = view.ny
+    g0, g1 = max(c1 - REACH, 0), min(c2 + REACH, view.ncols)
+    lo, hi = int(view.cell_start[g0 * ny]), int(view.cell_start[g1 * ny])
+    o0, o1 = int(view.cell_start[c1 * ny]) - lo, int(view.cell_start[c2 * ny]) - lo
+    cell = view.cell[lo:hi] - g0 * ny
+    ncols = g1 - g0
+    cut = {f: getattr(view, f)[lo:hi] for f in ("x", "y", "vx", "vy", "rho", "p", "m", "kind")}
+    return cut, cell, cell_start_of_sorted(cell, ncols * ny), ncols, o0, o1, lo
+
+
+@pytest.mark.parametrize("delta", [0.0, 0.1])
+def test_strip_with_ghosts_gives_bit_identical_rates(delta):
+    """The pair-once traversal is what rank-count independence rests on: a
+    strip of columns with its ghost columns yields, for its own particles,
+    rates bit-identical to those of the whole domain (walls included)."""
+    parts, dx = _cloud(11)
+    parts.kind[np.random.default_rng(1).random(parts.n) < 0.15] = 1  # some wall particles
+    h = 1.5 * dx
+    lat = Lattice.covering(-dx, 15 * dx, -dx, 15 * dx, 2 * h)
+    dom = StripDomain(Comm(MPI.COMM_SELF), lat, 0.3, 0.1)
+    owned = dom.distribute(parts)
+    view = dom.build_view(owned, owned.vx, owned.vy, owned.rho)
+    eos_pressure(view.rho, view.kind, 1000.0, 30.0**2 * 1000 / 7, 7.0, view.p)
+    view.p[view.kind != FLUID] = 50.0 * view.y[view.kind != FLUID]
+
+    def rates(v, cell, cell_start, ncols, o0, o1):
+        out = [np.zeros(o1 - o0) for _ in range(3)]
+        fluid_rates(v["x"], v["y"], v["vx"], v["vy"], v["rho"], v["p"], v["m"], v["kind"],
+                    cell, cell_start, view.ny, ncols, o0, o1, h, 0, 30.0, 0.1, 1e-3, 0.0,
+                    -9.81, 0, delta, *out)
+        return np.array(out)
+
+    whole = rates({f: getattr(view, f) for f in ("x", "y", "vx", "vy", "rho", "p", "m", "kind")},
+                  view.cell, view.cell_start, view.ncols, view.o0, view.o1)
+    assert view.ncols >= 6
+    for c1, c2 in [(0, 3), (3, view.ncols), (2, 4), (1, view.ncols - 1)]:
+        cut, cell, cell_start, ncols, o0, o1, lo = _strip_of(view, c1, c2)
+        part = rates(cut, cell, cell_start, ncols, o0, o1)
+        assert o1 > o0
+        np.testing.assert_array_equal(part, whole[:, lo + o0 - view.o0:lo + o1 - view.o0])

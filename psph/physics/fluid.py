@@ -82,17 +82,28 @@ def fluid_rates(x, y, vx, vy, rho, p, m, kind, cell, cell_start, ny, ncols,
                 ax, ay, drho):
     """Continuity and momentum rates of the fluid particles i in [o0, o1).
 
-    Neighbours j are visited in canonical (cell, gid) order over the
-    (2 REACH + 1)^2 cells around i; wall and body particles enter with their
-    extrapolated density and pressure and their own (rigid) velocity.
-    Outputs are indexed i - o0 and are zero for non-fluid particles.
-    Returns the largest |a|^2 over these fluid particles (for the time step).
+    Each interacting pair is evaluated once and its terms added to both
+    particles with the signs of the pair antisymmetry (grad_j W_ji =
+    -grad_i W_ij, v_ji = -v_ij): half the distance tests and pair terms of
+    a per-particle gather.  Particle a pairs with the later particles of its
+    own column (rows up to cy + REACH) and with every particle of the next
+    REACH columns (rows cy - REACH .. cy + REACH); a runs over the view in
+    canonical (cell, gid) order.  So the contributions to an owned particle
+    arrive in an order fixed by the global canonical order alone, the same
+    on any number of ranks (DESIGN section 6).  Pairs of two ghosts and of
+    two boundary particles are skipped (neither result is used).  Wall and
+    body particles enter with their extrapolated density and pressure and
+    their own (rigid) velocity.  Outputs are indexed i - o0 and are zero for
+    non-fluid particles.  Returns the largest |a|^2 over these fluid
+    particles (for the time step).
 
     With ``delta`` > 0 the continuity equation gets the density diffusion of
     Molteni & Colagrossi (2009, eq. 12) between fluid pairs:
         + delta h c0 sum_j 2 (rho_j - rho_i) ((x_j - x_i) . grad_i W_ij)/(|x_ij|^2 + (0.1 h)^2) V_j
     """
     q = pack_neighbour_data(x, y, vx, vy, rho, p, m, pressure_form)
+    # per view particle: momentum sum (x, y), sum_j V_j v_ij . grad_i W_ij, diffusion sum
+    acc = np.zeros((x.size, 4))
     support2 = 4.0 * h * h
     eta2 = 0.01 * h * h
     av = 2.0 * alpha * h * c0
@@ -100,6 +111,83 @@ def fluid_rates(x, y, vx, vy, rho, p, m, kind, cell, cell_start, ny, ncols,
     inv_h = 1.0 / h
     wendland = kernel == WENDLAND_C2
     cw = -35.0 / (4.0 * math.pi * h * h * h * h)  # Wendland C2 (1/r) dW/dr = cw (1 - q/2)^3
+    for a in range(0, o1):  # right ghosts pair only with ghosts or earlier particles
+        ka = kind[a]
+        ghost = a < o0
+        xa = q[a, 0]
+        ya = q[a, 1]
+        vxa = q[a, 2]
+        vya = q[a, 3]
+        rhoa = q[a, 4]
+        va = q[a, 5]
+        pta = q[a, 6]
+        ma = q[a, 7]
+        cx = cell[a] // ny
+        cy = cell[a] - cx * ny
+        sax = 0.0
+        say = 0.0
+        srho = 0.0
+        sdiff = 0.0
+        for cc in range(cx, min(cx + REACH, ncols - 1) + 1):
+            if cc == cx:  # own column: the later particles, rows up to cy + REACH
+                lo = a + 1
+                hi = cell_start[cx * ny + min(cy + REACH, ny - 1) + 1]
+            else:
+                lo, hi = column_range(cell_start, ny, cc, cy)
+            if ghost:  # a ghost pairs only with owned particles
+                lo = max(lo, o0)
+                hi = min(hi, o1)
+            for b in range(lo, hi):
+                kb = kind[b]
+                if ka != FLUID and kb != FLUID:
+                    continue
+                dx = xa - q[b, 0]
+                dy = ya - q[b, 1]
+                r2 = dx * dx + dy * dy
+                if r2 >= support2:
+                    continue
+                if wendland:
+                    t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
+                    f = cw * t * t * t
+                else:
+                    f = kernel_dwdr_over_r(math.sqrt(r2), h, kernel)
+                gwx = f * dx  # grad_a W_ab = -grad_b W_ba
+                gwy = f * dy
+                dvx = vxa - q[b, 2]
+                dvy = vya - q[b, 3]
+                vgw = dvx * gwx + dvy * gwy  # v_ab . grad_a W_ab = v_ba . grad_b W_ba
+                vb = q[b, 5]
+                srho += vb * vgw
+                acc[b, 2] += va * vgw
+                rhob = q[b, 4]
+                rr = rhoa * rhob
+                rs = rhoa + rhob
+                xgw = dx * gwx + dy * gwy  # x_ab . grad_a W_ab = x_ba . grad_b W_ba
+                if dcoef > 0.0 and ka == FLUID and kb == FLUID:
+                    dterm = (rhob - rhoa) * xgw / (r2 + eta2)
+                    sdiff -= dterm * vb
+                    acc[b, 3] += dterm * va
+                pab = pta + q[b, 6] if pressure_form == 0 else (pta + q[b, 6]) / rr
+                # One division serves both viscosities: invd = 1/((r^2 + eta^2) rho_a rho_b
+                # (rho_a + rho_b)).  The artificial term uses min(v_ab . x_ab, 0) instead of
+                # a branch: the sign of v_ab . x_ab is random in a fluid at rest, so the
+                # branch was mispredicted often (this form measured ~15% faster).
+                vr = dvx * dx + dvy * dy
+                invd = 1.0 / ((r2 + eta2) * rr * rs)
+                pab -= av * min(vr, 0.0) * invd * rr
+                lam = nu * rs * rs * xgw * invd
+                # a_a += m_b G and a_b -= m_a G, G = lam v_ab - P_ab grad_a W_ab
+                g_x = lam * dvx - pab * gwx
+                g_y = lam * dvy - pab * gwy
+                mb = q[b, 7]
+                sax += mb * g_x
+                say += mb * g_y
+                acc[b, 0] -= ma * g_x
+                acc[b, 1] -= ma * g_y
+        acc[a, 0] += sax
+        acc[a, 1] += say
+        acc[a, 2] += srho
+        acc[a, 3] += sdiff
     amax2 = 0.0
     for i in range(o0, o1):
         k = i - o0
@@ -108,57 +196,9 @@ def fluid_rates(x, y, vx, vy, rho, p, m, kind, cell, cell_start, ny, ncols,
             ay[k] = 0.0
             drho[k] = 0.0
             continue
-        xi = q[i, 0]
-        yi = q[i, 1]
-        vxi = q[i, 2]
-        vyi = q[i, 3]
-        rhoi = q[i, 4]
-        pti = q[i, 6]
-        cx = cell[i] // ny
-        cy = cell[i] - cx * ny
-        sax = 0.0
-        say = 0.0
-        srho = 0.0
-        sdiff = 0.0
-        for cc in range(max(cx - REACH, 0), min(cx + REACH, ncols - 1) + 1):
-            lo, hi = column_range(cell_start, ny, cc, cy)
-            for j in range(lo, hi):
-                dx = xi - q[j, 0]
-                dy = yi - q[j, 1]
-                r2 = dx * dx + dy * dy
-                if r2 >= support2 or j == i:
-                    continue
-                if wendland:
-                    t = 1.0 - 0.5 * math.sqrt(r2) * inv_h
-                    f = cw * t * t * t
-                else:
-                    f = kernel_dwdr_over_r(math.sqrt(r2), h, kernel)
-                gwx = f * dx
-                gwy = f * dy
-                dvx = vxi - q[j, 2]
-                dvy = vyi - q[j, 3]
-                srho += q[j, 5] * (dvx * gwx + dvy * gwy)
-                rhoj = q[j, 4]
-                rr = rhoi * rhoj
-                rs = rhoi + rhoj
-                if dcoef > 0.0 and kind[j] == FLUID:
-                    # (x_j - x_i) . grad_i W = -(dx gwx + dy gwy)
-                    sdiff -= (rhoj - rhoi) * (dx * gwx + dy * gwy) / (r2 + eta2) * q[j, 5]
-                pij = pti + q[j, 6] if pressure_form == 0 else (pti + q[j, 6]) / rr
-                # One division serves both viscosities: invd = 1/((r^2 + eta^2) rho_i rho_j
-                # (rho_i + rho_j)).  The artificial term uses min(v_ij . x_ij, 0) instead of
-                # a branch: the sign of v_ij . x_ij is random in a fluid at rest, so the
-                # branch was mispredicted often (this form measured ~15% faster).
-                vr = dvx * dx + dvy * dy
-                mj = q[j, 7]
-                invd = 1.0 / ((r2 + eta2) * rr * rs)
-                pij -= av * min(vr, 0.0) * invd * rr
-                visc = mj * nu * rs * rs * (dx * gwx + dy * gwy) * invd
-                sax += visc * dvx - mj * pij * gwx
-                say += visc * dvy - mj * pij * gwy
-        drho[k] = rhoi * srho + dcoef * sdiff
-        ax[k] = sax + gx
-        ay[k] = say + gy
+        drho[k] = q[i, 4] * acc[i, 2] + dcoef * acc[i, 3]
+        ax[k] = acc[i, 0] + gx
+        ay[k] = acc[i, 1] + gy
         a2 = ax[k] * ax[k] + ay[k] * ay[k]
         if a2 > amax2:
             amax2 = a2
