@@ -107,10 +107,20 @@ def load(path: Path, comm: Comm, n_total: int) -> tuple[Snapshot, Schedule, dict
     return snap, schedule, attrs
 
 
+# What a time step writes in place before its migration re-sorts the owned
+# particles (solver.advance: the first kick, the drift and the body placement);
+# the sort then gathers every field into new arrays (Particles.reorder, the
+# domain's sorted union), so the others are never written again.
+WRITTEN_BEFORE_SORT = ("x", "y", "vx", "vy", "rho")
+
+
 class LastGood:
-    """A copy of the owned particles (and the rest of the state) at the end
-    of the previous step, kept in preallocated buffers (a copy costs about 2%
-    of a step); written out when the next step blows up."""
+    """The owned particles (and the rest of the state) at the end of the
+    previous step, written out when the next step blows up.  The fields the
+    step writes in place before its sort (WRITTEN_BEFORE_SORT) are copied
+    into preallocated buffers; the others are kept by reference, which saves
+    two thirds of the copying (the whole copy was about 5% of a step at 87k
+    particles)."""
 
     def __init__(self) -> None:
         self._buffers: dict[str, np.ndarray] = {}
@@ -119,12 +129,13 @@ class LastGood:
     def keep(self, owned: Particles, t: float, step: int, dt: float,
              bodies: list[BodyState]) -> None:
         n = owned.n
-        copies = {}
-        for name, values in owned.arrays().items():
+        kept = owned.arrays()
+        for name in WRITTEN_BEFORE_SORT:
+            values = kept[name]
             buf = self._buffers.get(name)
             if buf is None or buf.size < n:
                 buf = self._buffers[name] = np.empty(max(16, int(1.25 * n)), values.dtype)
             np.copyto(buf[:n], values)
-            copies[name] = buf[:n]
-        self.snapshot = Snapshot(Particles(**copies), t, step, dt,
+            kept[name] = buf[:n]
+        self.snapshot = Snapshot(Particles(**kept), t, step, dt,
                                  [dataclasses.replace(b) for b in bodies])

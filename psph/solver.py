@@ -226,7 +226,10 @@ def initialise(dom: StripDomain, owned: Particles, prm: SolverParams,
 
 
 def advance(state: RunState, dom: StripDomain, prm: SolverParams, dt: float) -> None:
-    """One kick-drift-kick step of length dt (integrate.py)."""
+    """One kick-drift-kick step of length dt (integrate.py).  Before the
+    migration sorts the owned particles into new arrays, only x, y, vx, vy
+    and rho are written in place (the previous step's state kept by
+    restart.LastGood relies on it)."""
     clock = time.perf_counter
     t0 = clock()
     o = state.owned
