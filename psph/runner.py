@@ -19,6 +19,7 @@ from psph import restart as restart_io
 from psph.errors import BlowUpError, MigrationError, PsphError, StopRequested
 from psph.io.hdf5 import ResultWriter
 from psph.io.xdmf import write_xdmf
+from psph.memory import keep_freed_heap
 from psph.parallel.comm import Comm
 from psph.parallel.domain import StripDomain
 from psph.parallel.halo import redistribute_by_gid
@@ -126,6 +127,7 @@ def run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool = False,
     A stop signal (psph.stop) ends the run after the step it arrives in (or
     after the first step, if it comes during set-up) with a checkpoint."""
     stop = stop if stop is not None else StopRequest()
+    keep_freed_heap()
     with stop:
         return _run_case(cfg, comm, out_dir, quiet, restart, stop)
 

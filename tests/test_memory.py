@@ -1,0 +1,41 @@
+"""The heap settings of psph.memory: freed particle-sized arrays are reused."""
+import subprocess
+import sys
+
+import pytest
+
+# A round allocates and frees 15 arrays of 87,218 doubles (the particle fields
+# of the benchmark's large case, 10.5 MB, 2,550 pages).  With the memory kept,
+# only the first round faults its pages in; the later ones reuse them.
+ROUNDS = """
+import resource, sys
+import numpy as np
+from psph.memory import keep_freed_heap
+if sys.argv[1] == "keep" and not keep_freed_heap():
+    print("unsupported"); raise SystemExit
+def one_round():
+    arrays = [np.ones(87218) for _ in range(15)]
+    del arrays
+one_round()
+f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(20):
+    one_round()
+print((resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0) / 20)
+"""
+PAGES_PER_ROUND = 15 * 87218 * 8 / 4096
+
+
+def faults_per_round(mode: str) -> str:
+    out = subprocess.run([sys.executable, "-c", ROUNDS, mode], capture_output=True, text=True,
+                         check=True)
+    return out.stdout.strip()
+
+
+def test_kept_heap_reuses_freed_arrays():
+    kept = faults_per_round("keep")
+    if kept == "unsupported":
+        pytest.skip("no mallopt in this C library")
+    # allow 2% of a round's pages (interpreter noise); without the setting a round
+    # faults in most of its pages again (asserted below, so the test can tell)
+    assert float(kept) < 0.02 * PAGES_PER_ROUND, kept
+    assert float(faults_per_round("default")) > 0.5 * PAGES_PER_ROUND
