@@ -65,3 +65,26 @@ def test_gather_union_equals_concatenate_then_take():
         got = gather_union(a, b, src, a.size)
         assert got.dtype == dtype
         assert np.array_equal(got, np.concatenate([a, b])[src])
+
+
+def test_union_permutation_is_the_canonical_order_of_the_union():
+    """Migration's sort: the kept rows of a and all rows of b in (cell, gid)
+    order, as indices into [a | b], with their local cells."""
+    from psph.physics.neighbours import union_permutation
+
+    rng = np.random.default_rng(12)
+    ny, col0, ncols = 7, 3, 9
+    na, nb = 900, 60
+    ix = rng.integers(col0, col0 + ncols, na)
+    iy = rng.integers(0, ny, na)
+    aix = rng.integers(col0, col0 + ncols, nb)
+    aiy = rng.integers(0, ny, nb)
+    gids = rng.permutation(5 * (na + nb))[:na + nb].astype(np.int64)
+    keep = rng.random(na) < 0.9
+    src, cells = union_permutation(ix, iy, keep, gids[:na], aix, aiy, gids[na:], col0, ny,
+                                   ncols * ny)
+    cell_all = np.concatenate([(ix - col0) * ny + iy, (aix - col0) * ny + aiy])
+    rows = np.concatenate([np.flatnonzero(keep), na + np.arange(nb)])
+    expected = rows[np.lexsort((gids[rows], cell_all[rows]))]
+    np.testing.assert_array_equal(src, expected)
+    np.testing.assert_array_equal(cells, cell_all[expected])

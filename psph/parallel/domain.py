@@ -19,7 +19,7 @@ from psph.parallel.comm import Comm
 from psph.parallel.halo import alltoallv_rows, exchange_with_neighbours, pack
 from psph.particles import ALL_FIELDS, NeighbourView, Particles
 from psph.physics.neighbours import (REACH, Lattice, canonical_permutation, cell_columns_rows,
-                                     cell_start_of_sorted, gather_union)
+                                     cell_start_of_sorted, gather_union, union_permutation)
 
 HALO_COLUMNS = REACH  # lattice columns within one interaction radius of a cut
 VIEW_FIELDS = ("x", "y", "vx", "vy", "rho", "m", "kind", "gid")
@@ -138,13 +138,12 @@ class StripDomain:
             if problem is None and not allow_far:
                 problem = self._far_jump(owned, dest)
             self.raise_everywhere(problem)
-            leaving = dest != self.comm.rank
+            stay = dest == self.comm.rank
+            leaving = np.flatnonzero(~stay)
             rows = pack([getattr(owned, f) for f in ALL_FIELDS], leaving)
             arrived = unpack_particles(alltoallv_rows(self.comm, rows, dest[leaving]))
             t1 = time.perf_counter()
-            stay = np.nonzero(~leaving)[0]
-            stay_cells = (ix[stay] - self.col0) * self.lattice.ny + iy[stay]
-            owned = self._sorted_union(owned, stay, stay_cells, arrived)
+            owned = self._sorted_union(owned, ix, iy, stay, arrived)
         self.seconds["migrate"] += t1 - t0
         self.seconds["sort"] += time.perf_counter() - t1
         return owned
@@ -158,22 +157,17 @@ class StripDomain:
         return ("MigrationError", f"particle gid {owned.gid[k]} at x = {owned.x[k]:.6g} m "
                 f"skipped a whole strip in one step (rank {self.comm.rank} -> {dest[k]})")
 
-    def _sorted_union(self, owned: Particles, stay: np.ndarray, stay_cells: np.ndarray,
+    def _sorted_union(self, owned: Particles, ix: np.ndarray, iy: np.ndarray, stay: np.ndarray,
                       arrived: Particles) -> Particles:
-        """The rows ``stay`` of ``owned`` (local cells ``stay_cells``) and all
+        """The rows ``stay`` of ``owned`` (lattice columns/rows ix, iy) and all
         of ``arrived``, in canonical order, gathered in one pass per field (no
         intermediate concatenation)."""
-        n_stay = stay.size
-        cells = np.concatenate([stay_cells, self.local_cells(arrived.x, arrived.y)])
-        gid = np.concatenate([owned.gid[stay], arrived.gid])
-        perm, _ = canonical_permutation(cells, gid, self.ncols * self.lattice.ny)
-        # perm indexes [stay rows | arrived rows]; src indexes [owned rows | arrived rows]
-        src = perm + (owned.n - n_stay)
-        is_stay = perm < n_stay
-        src[is_stay] = stay[perm[is_stay]]
+        aix, aiy, _ = self.columns_rows(arrived.x, arrived.y)
+        src, cells = union_permutation(ix, iy, stay, owned.gid, aix, aiy, arrived.gid,
+                                       self.col0, self.lattice.ny, self.ncols * self.lattice.ny)
         union = Particles(**{f: gather_union(getattr(owned, f), getattr(arrived, f), src, owned.n)
                              for f in ALL_FIELDS})
-        self._remember_cells(union, cells[perm])
+        self._remember_cells(union, cells)
         return union
 
     def raise_everywhere(self, problem: tuple[str, str] | None) -> None:

@@ -117,6 +117,57 @@ def canonical_permutation(cell, gid, n_cells):
 
 
 @njit(cache=True)
+def union_permutation(ix, iy, keep, gid, aix, aiy, agid, col0, ny, n_cells):
+    """Canonical (cell, gid) order of the union of the rows k of ``a`` with
+    ``keep[k]`` and all rows of ``b`` (lattice columns/rows ix, iy and aix,
+    aiy; local cell (column - col0) ny + row), without forming the union:
+    a counting sort on the cell, then an insertion sort on gid inside each
+    cell, as in canonical_permutation.  Returns (src, cells): src indexes
+    the concatenation [a | b], cells are the local cells in that order."""
+    na = ix.size
+    nb = aix.size
+    start = np.zeros(n_cells + 1, dtype=np.int64)
+    n = nb
+    for k in range(na):
+        if keep[k]:
+            start[(ix[k] - col0) * ny + iy[k] + 1] += 1
+            n += 1
+    for k in range(nb):
+        start[(aix[k] - col0) * ny + aiy[k] + 1] += 1
+    for c in range(n_cells):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    src = np.empty(n, dtype=np.int64)
+    for k in range(na):
+        if keep[k]:
+            c = (ix[k] - col0) * ny + iy[k]
+            src[fill[c]] = k
+            fill[c] += 1
+    for k in range(nb):
+        c = (aix[k] - col0) * ny + aiy[k]
+        src[fill[c]] = na + k
+        fill[c] += 1
+    cells = np.empty(n, dtype=np.int64)
+    for c in range(n_cells):
+        lo = start[c]
+        hi = start[c + 1]
+        for p in range(lo, hi):
+            cells[p] = c
+        for p in range(lo + 1, hi):
+            key = src[p]
+            g = gid[key] if key < na else agid[key - na]
+            q = p - 1
+            while q >= lo:
+                other = src[q]
+                if (gid[other] if other < na else agid[other - na]) <= g:
+                    break
+                src[q + 1] = other
+                q -= 1
+            src[q + 1] = key
+    return src, cells
+
+
+@njit(cache=True)
 def gather_union(a, b, src, na):
     """out[k] = a[src[k]] if src[k] < na else b[src[k] - na]: rows of the
     concatenation [a | b] in the order src, without forming it."""
