@@ -109,10 +109,17 @@ def main(argv: list[str] | None = None) -> None:
                          "two-core ceiling for the speed-up)")
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="config override for the benchmarked run (as in python -m psph)")
+    ap.add_argument("--variant", action="append", default=[], metavar="LABEL=KEY=VALUE[,KEY=VALUE]",
+                    help="instead of rank counts, compare config variants on one rank (each run "
+                         "alone, the variants interleaved), e.g. paei=density.correction=paei")
+    ap.add_argument("--json", metavar="FILE", help="with --variant: also write the results here")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
         _worker(args)
+        return
+    if args.variant:
+        _compare_variants(args)
         return
     print(f"dam break, dx = {args.dx:g} m, {args.steps} steps (machine: {os.cpu_count()} cores); "
           f"median of {args.repeat} interleaved cached runs (min in brackets)")
@@ -146,6 +153,44 @@ def main(argv: list[str] | None = None) -> None:
               f"{rss * 2**20 * ranks / n:7.0f} {cold[ranks]['compile_s']:9.2f} {mid['compile_s']:8.2f}")
     if pairs and 1 in warm:
         _print_ceiling(warm[1], pairs)
+
+
+def _parse_variant(text: str) -> tuple[str, list[str]]:
+    """'label=section.key=value,section.key=value' -> (label, overrides)."""
+    label, sep, sets = text.partition("=")
+    if not sep or not label or not sets:
+        raise SystemExit(f"--variant {text!r}: expected LABEL=SECTION.KEY=VALUE[,SECTION.KEY=VALUE]")
+    return label, sets.split(",")
+
+
+def _compare_variants(args: argparse.Namespace) -> None:
+    """Cost of config variants on one rank: each variant compiled once, then
+    ``--repeat`` rounds of one cached run per variant, one run at a time;
+    the median loop time of each, and its ratio to the first variant's."""
+    variants = dict(_parse_variant(v) for v in args.variant)
+    cache = tempfile.mkdtemp(prefix="psph-bench-numba-variants-")
+    times: dict[str, list[dict]] = {label: [] for label in variants}
+    try:
+        for sets in variants.values():
+            _launch(1, args.dx, args.steps, cache, args.set + sets)
+        for _ in range(args.repeat):
+            for label, sets in variants.items():
+                times[label].append(_launch(1, args.dx, args.steps, cache, args.set + sets))
+    finally:
+        shutil.rmtree(cache, ignore_errors=True)
+    results, base = {}, None
+    print(f"dam break, dx = {args.dx:g} m, {args.steps} steps, one rank; median of {args.repeat} "
+          f"interleaved runs per variant")
+    for label, runs in times.items():
+        mid = sorted(runs, key=lambda w: w["loop_s"])[len(runs) // 2]
+        base = base or mid["loop_s"]
+        us = mid["loop_s"] / (mid["n"] * mid["steps"]) * 1e6
+        results[label] = {"overrides": variants[label], "n": mid["n"], "steps": mid["steps"],
+                          "loop_s": mid["loop_s"], "us_per_particle_step": us,
+                          "relative": mid["loop_s"] / base, "all_loop_s": [w["loop_s"] for w in runs]}
+        print(f"{label:>12} {mid['n']:8d} particles  {us:7.3f} us/p-step  x{mid['loop_s'] / base:5.2f}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1) + "\n")
 
 
 def _print_ceiling(alone: list[dict], pairs: list[list[dict]]) -> None:
