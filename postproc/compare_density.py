@@ -81,12 +81,13 @@ def cost_rows(path: Path) -> list[str]:
     first = next(iter(cost.values()))
     out = ["## Cost per step", "",
            f"Dam break with {first['n']} particles, {first['steps']} steps on one rank, each run alone "
-           f"(`python -m psph.bench --variant`); the median of {len(first['all_loop_s'])} interleaved "
-           "runs per correction.", "",
-           "| correction | overrides | us per particle-step | relative to the first |", "|---|---|---|---|"]
+           f"(`python -m psph.bench --variant`), {len(first['all_loop_s'])} interleaved runs per "
+           "correction: the fastest (the least disturbed by the VM) and the median.", "",
+           "| correction | overrides | us per particle-step, fastest | median | fastest relative to the first |",
+           "|---|---|---|---|---|"]
     for label, c in cost.items():
         out.append(f"| {label} | `{' '.join(c['overrides'])}` | {c['us_per_particle_step']:.3f} | "
-                   f"{c['relative']:.2f} |")
+                   f"{c['median_us_per_particle_step']:.3f} | {c['relative']:.2f} |")
     return out + [""]
 
 

@@ -165,8 +165,10 @@ def _parse_variant(text: str) -> tuple[str, list[str]]:
 
 def _compare_variants(args: argparse.Namespace) -> None:
     """Cost of config variants on one rank: each variant compiled once, then
-    ``--repeat`` rounds of one cached run per variant, one run at a time;
-    the median loop time of each, and its ratio to the first variant's."""
+    ``--repeat`` rounds of one cached run per variant, one run at a time.
+    Reported: the fastest and the median loop time of each, and the ratio
+    of its fastest to the first variant's fastest (the VM's noise only ever
+    slows a run down, so the fastest run is the least disturbed one)."""
     variants = dict(_parse_variant(v) for v in args.variant)
     cache = tempfile.mkdtemp(prefix="psph-bench-numba-variants-")
     times: dict[str, list[dict]] = {label: [] for label in variants}
@@ -179,16 +181,19 @@ def _compare_variants(args: argparse.Namespace) -> None:
     finally:
         shutil.rmtree(cache, ignore_errors=True)
     results, base = {}, None
-    print(f"dam break, dx = {args.dx:g} m, {args.steps} steps, one rank; median of {args.repeat} "
-          f"interleaved runs per variant")
+    print(f"dam break, dx = {args.dx:g} m, {args.steps} steps, one rank; fastest and median of "
+          f"{args.repeat} interleaved runs per variant")
     for label, runs in times.items():
-        mid = sorted(runs, key=lambda w: w["loop_s"])[len(runs) // 2]
-        base = base or mid["loop_s"]
-        us = mid["loop_s"] / (mid["n"] * mid["steps"]) * 1e6
-        results[label] = {"overrides": variants[label], "n": mid["n"], "steps": mid["steps"],
-                          "loop_s": mid["loop_s"], "us_per_particle_step": us,
-                          "relative": mid["loop_s"] / base, "all_loop_s": [w["loop_s"] for w in runs]}
-        print(f"{label:>12} {mid['n']:8d} particles  {us:7.3f} us/p-step  x{mid['loop_s'] / base:5.2f}")
+        ordered = sorted(runs, key=lambda w: w["loop_s"])
+        fast, mid = ordered[0], ordered[len(ordered) // 2]
+        base = base or fast["loop_s"]
+        per = 1e6 / (fast["n"] * fast["steps"])
+        results[label] = {"overrides": variants[label], "n": fast["n"], "steps": fast["steps"],
+                          "us_per_particle_step": fast["loop_s"] * per,
+                          "median_us_per_particle_step": mid["loop_s"] * per,
+                          "relative": fast["loop_s"] / base, "all_loop_s": [w["loop_s"] for w in runs]}
+        print(f"{label:>12} {fast['n']:8d} particles  {fast['loop_s'] * per:7.3f} us/p-step "
+              f"(median {mid['loop_s'] * per:.3f})  x{fast['loop_s'] / base:5.2f}")
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1) + "\n")
 
