@@ -36,9 +36,11 @@ def _cloud(seed, n_side=14, dx=0.01):
     return parts, dx
 
 
-def _cloud_view(seed):
-    """(owned, view with Tait pressures for c0 = 30 m/s, h) of a jittered cloud."""
+def _cloud_view(seed, wall_fraction=0.0):
+    """(owned, view with Tait pressures for c0 = 30 m/s, h) of a jittered
+    cloud; a random ``wall_fraction`` of its particles are wall particles."""
     parts, dx = _cloud(seed)
+    parts.kind[np.random.default_rng(seed).random(parts.n) < wall_fraction] = 1
     h = 1.5 * dx
     lat = Lattice.covering(-dx, 15 * dx, -dx, 15 * dx, 2 * h)
     dom = StripDomain(Comm(MPI.COMM_SELF), lat, 0.3, 0.1)
@@ -129,14 +131,8 @@ def test_strip_with_ghosts_gives_bit_identical_rates(delta):
     """The pair-once traversal is what rank-count independence rests on: a
     strip of columns with its ghost columns yields, for its own particles,
     rates bit-identical to those of the whole domain (walls included)."""
-    parts, dx = _cloud(11)
-    parts.kind[np.random.default_rng(1).random(parts.n) < 0.15] = 1  # some wall particles
-    h = 1.5 * dx
-    lat = Lattice.covering(-dx, 15 * dx, -dx, 15 * dx, 2 * h)
-    dom = StripDomain(Comm(MPI.COMM_SELF), lat, 0.3, 0.1)
-    owned = dom.distribute(parts)
-    view = dom.build_view(owned, owned.vx, owned.vy, owned.rho)
-    eos_pressure(view.rho, view.kind, 1000.0, 30.0**2 * 1000 / 7, 7.0, view.p)
+    _, view, h = _cloud_view(11, wall_fraction=0.15)
+    assert np.any(view.kind != FLUID)
     view.p[view.kind != FLUID] = 50.0 * view.y[view.kind != FLUID]
 
     def rates(v, cell, cell_start, ncols, o0, o1):
