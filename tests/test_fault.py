@@ -49,3 +49,14 @@ def test_too_many_ranks_is_a_decomposition_error():
     assert res.returncode == 2, res.stderr
     assert res.stderr.count("6 ranks is too many") == 1, res.stderr
     assert "allow at most 4 rank(s)" in res.stderr, res.stderr
+
+
+def test_warm_up_compiles_every_kernel_a_run_uses(tmp_path):
+    """Numba's cache is not safe for concurrent writers, so rank 0 compiles
+    every kernel before the other ranks start (psph.physics.warmup): a
+    2-rank run must not compile anything after that."""
+    res = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", sys.executable,
+                          str(ROOT / "tests" / "warmup_probe.py"), str(tmp_path)],
+                         capture_output=True, text=True, timeout=600, env=mpi_env(), cwd=str(ROOT))
+    assert "kernels checked" in res.stdout, res.stderr[-3000:]
+    assert res.returncode == 0, res.stdout
