@@ -147,23 +147,23 @@ def union_permutation(ix, iy, keep, gid, aix, aiy, agid, col0, ny, n_cells):
         c = (aix[k] - col0) * ny + aiy[k]
         src[fill[c]] = na + k
         fill[c] += 1
+    # insertion sort on gid within each cell, over the particles rather than the
+    # cells (src is sorted by cell now): a strip of mostly empty cells costs nothing
     cells = np.empty(n, dtype=np.int64)
-    for c in range(n_cells):
+    for p in range(n):
+        key = src[p]
+        c = (ix[key] - col0) * ny + iy[key] if key < na else (aix[key - na] - col0) * ny + aiy[key - na]
+        g = gid[key] if key < na else agid[key - na]
+        q = p - 1
         lo = start[c]
-        hi = start[c + 1]
-        for p in range(lo, hi):
-            cells[p] = c
-        for p in range(lo + 1, hi):
-            key = src[p]
-            g = gid[key] if key < na else agid[key - na]
-            q = p - 1
-            while q >= lo:
-                other = src[q]
-                if (gid[other] if other < na else agid[other - na]) <= g:
-                    break
-                src[q + 1] = other
-                q -= 1
-            src[q + 1] = key
+        while q >= lo:
+            other = src[q]
+            if (gid[other] if other < na else agid[other - na]) <= g:
+                break
+            src[q + 1] = other
+            q -= 1
+        src[q + 1] = key
+        cells[p] = c
     return src, cells
 
 
