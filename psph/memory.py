@@ -8,8 +8,9 @@ free, and serves large blocks with fresh mmaps; either way the next step
 touches zero-filled new pages.  On the 87,218-particle dam break that was
 about 1,300 page faults (5 MB) per step and 20% of a one-rank step (0.417
 against 0.331 us per particle-step, interleaved runs; README, "Speed").
-Raising both thresholds keeps the memory for reuse; the price is that the
-process holds on to its peak heap, which it reaches every step anyway.
+Raising both thresholds keeps the memory for reuse; the price is that a
+process keeps up to TRIM_THRESHOLD (1 GiB) of freed heap memory, e.g. after
+the case builder's temporary full particle set, instead of returning it.
 """
 from __future__ import annotations
 
