@@ -33,12 +33,17 @@ def exact_equilibrium(cfg: dict):
                                 theta0=0.0, waterline=t["water_depth"])
 
 
-def final_errors(path: str | Path, last: float = 1.0) -> dict:
-    """Heel [deg] and CG height [m] errors against the exact equilibrium."""
+def final_errors(path: str | Path, last: float = 1.0, at: float | None = None) -> dict:
+    """Heel [deg] and CG height [m] errors against the exact equilibrium, at
+    the last record (or the last one at or before time ``at``), and their
+    means over the ``last`` seconds up to it."""
     cfg = read_config(path)
     eq = exact_equilibrium(cfg)
     b = series(path, "body")
     t, theta, yg = b["time"], b["theta"], b["cg"][:, 1]
+    if at is not None:
+        keep = t <= at + 1e-9
+        t, theta, yg = t[keep], theta[keep], yg[keep]
     tail = t >= t[-1] - last
     return {"time": float(t[-1]), "exact_theta_deg": math.degrees(eq.theta), "exact_yg": float(eq.cg[1]),
             "theta_err_deg": math.degrees(theta[-1] - eq.theta),

@@ -40,9 +40,12 @@ def test_seed_case_reaches_the_exact_equilibrium(tmp_path):
 
     cfg = case_config("floating_body", numerics={"dx": 1 / 30})
     assert cfg.body.cg_offset == 0.08 and cfg.density.correction == "paei"
-    e = final_errors(run(cfg, tmp_path))
+    result = run(cfg, tmp_path)
+    e = final_errors(result)
     print(e)
     assert e["time"] == cfg.run.end_time
+    mid = final_errors(result, at=10.0)  # the study's t = 10 s column
+    assert 9.5 < mid["time"] <= 10.0 and mid["theta_err_deg"] != e["theta_err_deg"]
     assert abs(e["exact_theta_deg"] + 22.807) < 0.001  # heels towards the CG side
     assert abs(e["theta_err_deg"]) < 1.0
     assert abs(e["yg_err"]) < 0.005
