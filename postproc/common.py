@@ -13,6 +13,19 @@ HERE = Path(__file__).resolve().parent
 REFERENCE_DAM_BREAK = HERE / "data" / "koshizuka_oka_1996_surge_front.csv"
 
 
+def study_arguments(description: str, doc_name: str) -> tuple[Path, Path]:
+    """(STUDY_DIR, --doc path) of a study script; the document defaults to
+    docs/<doc_name> of this checkout."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description=description,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("study")
+    ap.add_argument("--doc", default=str(HERE.parent / "docs" / doc_name))
+    args = ap.parse_args()
+    return Path(args.study), Path(args.doc)
+
+
 def read_config(path: str | Path) -> dict:
     """The effective configuration stored in the result file's root attrs."""
     with h5py.File(str(path), "r") as f:

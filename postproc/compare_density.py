@@ -15,7 +15,6 @@ STUDY_DIR/cost.json (psph.bench --variant, one run at a time).
 """
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
@@ -23,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import frames, read_config, series  # noqa: E402
+from common import frames, read_config, series, study_arguments  # noqa: E402
 from dam_break import max_deviation, surge_front  # noqa: E402
 
 PROBE_Y_OVER_A = 0.2  # probe height on the right wall, in units of a
@@ -92,11 +91,7 @@ def cost_rows(path: Path) -> list[str]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("study")
-    ap.add_argument("--doc", default=str(Path(__file__).resolve().parents[1] / "docs" / "density_correction.md"))
-    args = ap.parse_args()
-    study, doc = Path(args.study), Path(args.doc)
+    study, doc = study_arguments(__doc__, "density_correction.md")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -9,13 +9,12 @@ docs/floating_body_snapshot.png (L/40, PAEI) and docs/floating_body_L60.png.
 """
 from __future__ import annotations
 
-import argparse
 import subprocess
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import read_config  # noqa: E402
+from common import read_config, study_arguments  # noqa: E402
 from floating_body import final_errors  # noqa: E402
 
 
@@ -30,11 +29,7 @@ def errors(e: dict) -> str:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("study")
-    ap.add_argument("--doc", default=str(Path(__file__).resolve().parents[1] / "docs" / "floating_body_study.md"))
-    args = ap.parse_args()
-    study, doc = Path(args.study), Path(args.doc)
+    study, doc = study_arguments(__doc__, "floating_body_study.md")
     results = sorted(study.glob("*/result.h5"))
     first = final_errors(results[0])
     lines = ["# Floating-body study", "",
