@@ -115,7 +115,7 @@ class GuardConfig:
     density_min: float = _spec(0.7, gt=0, le=1.0, doc="lowest allowed fluid density, in units of rho0")
     density_max: float = _spec(1.3, ge=1.0, doc="highest allowed fluid density, in units of rho0")
     dt_min_fraction: float = _spec(0.01, ge=0, le=1.0, doc="lowest allowed dt, as a fraction of the acoustic step cfl*h/c0")
-    keep_last_good: bool = _spec(True, doc="keep a copy of the previous step to write on a blow-up (about 2% of a step)")
+    keep_last_good: bool = _spec(True, doc="keep the previous step's state (by reference) to write on a blow-up")
 
 
 @dataclass(frozen=True)

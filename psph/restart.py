@@ -119,35 +119,18 @@ def load(path: Path, comm: Comm, n_total: int) -> tuple[Snapshot, Schedule, dict
     return snap, schedule, attrs
 
 
-# What a time step writes in place before its migration re-sorts the owned
-# particles (solver.advance: the first kick, the drift and the body placement);
-# the sort then gathers every field into new arrays (Particles.reorder, the
-# domain's sorted union), so the others are never written again.
-WRITTEN_BEFORE_SORT = ("x", "y", "vx", "vy", "rho")
-
-
 class LastGood:
     """The owned particles (and the rest of the state) at the end of the
-    previous step, written out when the next step blows up.  The fields the
-    step writes in place before its sort (WRITTEN_BEFORE_SORT) are copied
-    into preallocated buffers; the others are kept by reference, which saves
-    two thirds of the copying (the whole copy was about 5% of a step at 87k
-    particles)."""
+    previous step, written out when the next step blows up.  Kept by
+    reference, without a copy: a step writes new arrays and never the ones
+    it starts from (solver.advance; tests/test_blowup.py checks the dump
+    against the uninterrupted run).  Copying the five fields the step once
+    wrote in place cost 0.8 ms a step at 92k particles (2%)."""
 
     def __init__(self) -> None:
-        self._buffers: dict[str, np.ndarray] = {}
         self.snapshot: Snapshot | None = None
 
     def keep(self, owned: Particles, t: float, step: int, dt: float,
              bodies: list[BodyState]) -> None:
-        n = owned.n
-        kept = owned.arrays()
-        for name in WRITTEN_BEFORE_SORT:
-            values = kept[name]
-            buf = self._buffers.get(name)
-            if buf is None or buf.size < n:
-                buf = self._buffers[name] = np.empty(max(16, int(1.25 * n)), values.dtype)
-            np.copyto(buf[:n], values)
-            kept[name] = buf[:n]
-        self.snapshot = Snapshot(Particles(**kept), t, step, dt,
+        self.snapshot = Snapshot(owned, t, step, dt,
                                  [dataclasses.replace(b) for b in bodies])

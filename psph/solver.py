@@ -6,6 +6,7 @@ collective writes.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -18,11 +19,11 @@ from psph.parallel.domain import StripDomain
 from psph.particles import NeighbourView, Particles
 from psph.physics.body import (BodyState, RigidBody, body_particle_forces, place_body_particles,
                                rigid_accelerations)
-from psph.physics.boundary import extrapolate_boundary
+from psph.physics.boundary import copy_boundary_values, extrapolate_boundary
 from psph.physics.density import REINITIALISING, paei_density, shepard_density
 from psph.physics.fluid import BODY, FLUID, PRESSURE_FORMS, eos_pressure, fluid_rates
 from psph.physics.guard import CAUSES, DENSITY_HIGH, DENSITY_LOW, first_unphysical
-from psph.physics.integrate import drift, half_kick, max_speed2, predict, time_step
+from psph.physics.integrate import half_kick, kick_drift, max_speed2, predict, time_step
 from psph.physics.kernels import KERNEL_IDS
 
 
@@ -152,10 +153,7 @@ def move_bodies(owned: Particles, prm: SolverParams, bodies: list[BodyState],
 
 def _keep_boundary_values(owned: Particles, view: NeighbourView) -> None:
     """Boundary particles keep their extrapolated p and rho (for output)."""
-    o = slice(view.o0, view.o1)
-    wall = owned.kind != FLUID
-    owned.p[wall] = view.p[o][wall]
-    owned.rho[wall] = view.rho[o][wall]
+    copy_boundary_values(owned.kind, view.p, view.rho, view.o0, owned.p, owned.rho)
 
 
 def correct_density(dom: StripDomain, owned: Particles, prm: SolverParams) -> None:
@@ -230,15 +228,19 @@ def initialise(dom: StripDomain, owned: Particles, prm: SolverParams,
 
 
 def advance(state: RunState, dom: StripDomain, prm: SolverParams, dt: float) -> None:
-    """One kick-drift-kick step of length dt (integrate.py).  Before the
-    migration sorts the owned particles into new arrays, only x, y, vx, vy
-    and rho are written in place (the previous step's state kept by
-    restart.LastGood relies on it)."""
+    """One kick-drift-kick step of length dt (integrate.py).  The step never
+    writes into the arrays of the state it starts from: the first kick and
+    the drift write new arrays, the migration gathers every field into new
+    arrays, and only those are written afterwards (restart.LastGood keeps
+    the previous state by reference and relies on it)."""
     clock = time.perf_counter
     t0 = clock()
-    o = state.owned
-    half_kick(o.vx, o.vy, o.rho, o.ax, o.ay, o.drho, o.kind, dt)
-    drift(o.x, o.y, o.vx, o.vy, o.kind, dt)
+    before = state.owned
+    o = dataclasses.replace(before, **dict(zip(
+        ("x", "y", "vx", "vy", "rho"),
+        kick_drift(before.x, before.y, before.vx, before.vy, before.rho, before.ax, before.ay,
+                   before.drho, before.kind, dt))))
+    dom.rows_moved(before, o)
     for rigid, body in zip(prm.bodies, state.bodies):
         body.kick(rigid, prm.gy, dt)
         body.drift(dt)

@@ -201,6 +201,14 @@ class StripDomain:
         owned.reorder(perm)
         self._remember_cells(owned, cell[perm])
 
+    def rows_moved(self, before: Particles, after: Particles) -> None:
+        """``after`` holds the rows of ``before`` in the same order, only moved
+        (the drift writes new position arrays): the cells recorded for
+        ``before`` are still those its rows are sorted by, so the migration
+        can re-sort ``after`` by merging (_sorted_union)."""
+        if self._cells is not None and self._cells[0] is before.x and after.n == before.n:
+            self._cells = (after.x,) + self._cells[1:]
+
     def _remember_cells(self, owned: Particles, cells: np.ndarray) -> None:
         self._cells = (owned.x, self.col0, cells)
 

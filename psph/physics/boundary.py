@@ -84,3 +84,15 @@ def extrapolate_boundary(x, y, rho, p, kind, cell, cell_start, ny, ncols, o0, o1
         else:
             p[i] = 0.0
             rho[i] = rho0
+
+
+@njit(cache=True)
+def copy_boundary_values(kind, view_p, view_rho, o0, p, rho):
+    """p[k], rho[k] = view_p[o0 + k], view_rho[o0 + k] for the owned boundary
+    particles k (their extrapolated values, kept for the output); one pass
+    over kind instead of numpy's masks and fancy indexing (0.5 ms a step at
+    92k particles)."""
+    for k in range(kind.size):
+        if kind[k] != FLUID:
+            p[k] = view_p[o0 + k]
+            rho[k] = view_rho[o0 + k]

@@ -42,12 +42,32 @@ def half_kick(vx, vy, rho, ax, ay, drho, kind, dt):
 
 
 @njit(cache=True)
-def drift(x, y, vx, vy, kind, dt):
-    """x += dt v for the fluid."""
-    for k in range(x.size):
+def kick_drift(x, y, vx, vy, rho, ax, ay, drho, kind, dt):
+    """The first half of a step in one pass, into new arrays (the inputs are
+    left as they were: they are the previous step's state, kept for a
+    blow-up dump by reference, restart.LastGood):
+        v^{n+1/2} = v^n + dt/2 a^n,  rho^{n+1/2} = rho^n + dt/2 Drho^n,
+        x^{n+1} = x^n + dt v^{n+1/2}
+    for the fluid; the other particles keep their values.  Returns
+    (x, y, vx, vy, rho) after the step."""
+    half = 0.5 * dt
+    n = x.size
+    x1, y1, vx1, vy1, rho1 = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):  # each output written once (no copy first: that measured 2x slower)
+        vxk, vyk, rhok = vx[k], vy[k], rho[k]
         if kind[k] == FLUID:
-            x[k] += dt * vx[k]
-            y[k] += dt * vy[k]
+            vxk += half * ax[k]
+            vyk += half * ay[k]
+            rhok += half * drho[k]
+            x1[k] = x[k] + dt * vxk
+            y1[k] = y[k] + dt * vyk
+        else:
+            x1[k] = x[k]
+            y1[k] = y[k]
+        vx1[k] = vxk
+        vy1[k] = vyk
+        rho1[k] = rhok
+    return x1, y1, vx1, vy1, rho1
 
 
 @njit(cache=True)

@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 
 from psph.physics.body import body_particle_forces
-from psph.physics.boundary import extrapolate_boundary
+from psph.physics.boundary import copy_boundary_values, extrapolate_boundary
 from psph.physics.density import paei_density, shepard_density
 from psph.physics.fluid import eos_pressure, fluid_rates
 from psph.physics.guard import first_unphysical
-from psph.physics.integrate import drift, half_kick, max_speed2, predict
+from psph.physics.integrate import half_kick, kick_drift, max_speed2, predict
 from psph.physics.neighbours import (canonical_permutation, cell_columns_rows, cell_start_of_sorted,
                                      gather_union, resort_permutation, union_permutation)
 
@@ -40,12 +40,13 @@ def compile_kernels() -> None:
     eos_pressure(f.copy(), kind, 1.0, 1.0, 7.0, p)
     extrapolate_boundary(x, y, f.copy(), p, kind, cell, cs, 1, 1, 0, n,
                          0.1, 0, 0.0, -1.0, z, z, 1.0, 1.0, 7.0, False)
+    copy_boundary_values(kind, p, f, 0, p.copy(), f.copy())
     fluid_rates(x, y, z, z, f, p, f, kind, cell, cs, 1, 1, 0, n,
                 0.1, 0, 1.0, 0.01, 1e-6, 0.0, -1.0, 0, 0.1, z.copy(), z.copy(), z.copy())
     paei_density(x, y, f, f, kind, cell, cs, 1, 1, 0, n, 0.2, False, z.copy())
     shepard_density(x, y, f, f, kind, cell, cs, 1, 1, 0, n, 0.1, 0, z.copy())
     half_kick(z.copy(), z.copy(), f.copy(), z, z, z, kind, 0.1)
-    drift(x.copy(), y.copy(), z, z, kind, 0.1)
+    kick_drift(x, y, z, z, f, z, z, z, kind, 0.1)
     predict(z, z, f, z, z, z, kind, 0.1)
     max_speed2(z, z, kind)
     first_unphysical(x, y, z, z, f, z, z, z, kind, 0.0, 1.0, 0.0, 1.0, 0.5, 2.0)
