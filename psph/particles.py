@@ -106,6 +106,9 @@ class NeighbourView:
     ny: int
     ncols: int
     col0: int
+    x0: float  # lower left corner of local cell 0 (local column 0, row 0)
+    y0: float
+    cs: float  # cell size
     o0: int
     o1: int
     halo: tuple = (slice(0, 0), slice(0, 0))  # owned rows sent to (left, right)
@@ -127,5 +130,6 @@ class NeighbourView:
                                                      "kind", "gid")}
         return NeighbourView(**cut, cell=cell, cell_start=cell_start_of_sorted(cell, (g1 - g0) * ny),
                              ny=ny, ncols=g1 - g0, col0=self.col0 + g0,
+                             x0=self.x0 + g0 * self.cs, y0=self.y0, cs=self.cs,
                              o0=int(self.cell_start[c1 * ny]) - lo,
                              o1=int(self.cell_start[c2 * ny]) - lo)

@@ -163,8 +163,8 @@ def correct_density(dom: StripDomain, owned: Particles, prm: SolverParams) -> No
     out = np.empty(owned.n)
     if prm.correction == "paei":
         paei_density(view.x, view.y, view.rho, view.m, view.kind, view.cell, view.cell_start,
-                     view.ny, view.ncols, view.o0, view.o1, prm.paei_half_width,
-                     prm.paei_boundary, out)
+                     view.ny, view.ncols, view.x0, view.y0, view.cs, view.o0, view.o1,
+                     prm.paei_half_width, prm.paei_boundary, out)
     else:
         shepard_density(view.x, view.y, view.rho, view.m, view.kind, view.cell, view.cell_start,
                         view.ny, view.ncols, view.o0, view.o1, prm.h, prm.kernel, out)

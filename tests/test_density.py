@@ -45,7 +45,8 @@ def view_of(parts, radius):
 def run_paei(view, a, boundary):
     out = np.empty(view.o1 - view.o0)
     paei_density(view.x, view.y, view.rho, view.m, view.kind, view.cell, view.cell_start,
-                 view.ny, view.ncols, view.o0, view.o1, a, boundary, out)
+                 view.ny, view.ncols, view.x0, view.y0, view.cs, view.o0, view.o1, a, boundary,
+                 out)
     return out
 
 
@@ -119,3 +120,45 @@ def test_shepard_reproduces_uniform_density():
                     view.ny, view.ncols, view.o0, view.o1, H, 0, out)
     fluid = owned.kind == 0
     assert np.max(np.abs(out[fluid] - 998.0)) <= 8 * np.spacing(998.0)
+
+
+def paei_reference(view, i, a, boundary):
+    """PAEI at view particle i from every particle of the view (no cell
+    lists), with the kernel's own membership test (r = (x_k - x_i)/a in
+    [-1, 1], s likewise)."""
+    r = (view.x - view.x[i]) * (1.0 / a)
+    s = (view.y - view.y[i]) * (1.0 / a)
+    inside = (r >= -1) & (r <= 1) & (s >= -1) & (s <= 1)
+    if not boundary:
+        inside &= view.kind == 0
+    r, s, mk, rk = r[inside], s[inside], view.m[inside], view.rho[inside]
+    h = 0.25 * np.array([(1 - r) * (1 - s), (1 + r) * (1 - s), (1 + r) * (1 + s), (1 - r) * (1 + s)])
+    return 0.25 * np.sum((h * mk * rk).sum(axis=1) / (h * mk).sum(axis=1))
+
+
+@pytest.mark.parametrize("boundary", [False, True])
+def test_members_on_cell_edges_are_not_lost(boundary):
+    """The kernel scans only the cells an element's square meets.  With the
+    particles on a grid of spacing a/2 aligned with the cells (a = cs/2),
+    element edges fall on cell faces and many members sit exactly on them;
+    each fluid particle's result must equal the all-particles reference (a
+    lost member changes it by about 1e-3 of rho)."""
+    rng = np.random.default_rng(11)
+    cs = 2 * H
+    lat = Lattice.covering(-4 * DX, 40 * DX, -4 * DX, 30 * DX, cs)
+    a = cs / 2
+    gx = lat.x0 + np.arange(2, 4 * 14) * (a / 2)
+    gy = lat.y0 + np.arange(2, 4 * 9) * (a / 2)
+    x, y = (v.ravel() for v in np.meshgrid(gx, gy))
+    kind = np.where((x < 0) | (y < 0), 1, 0).astype(np.int8)
+    n = x.size
+    parts = Particles.from_arrays(x=x, y=y, rho=1000.0 * (1 + rng.uniform(-0.01, 0.01, n)),
+                                  m=np.full(n, 1000.0 * DX * DX), kind=kind,
+                                  gid=rng.permutation(n).astype(np.int64))
+    dom = StripDomain(Comm(MPI.COMM_SELF), lat, 0.3, 0.1)
+    owned = dom.distribute(parts)
+    view = dom.build_view(owned, owned.vx, owned.vy, owned.rho)
+    out = run_paei(view, a, boundary)
+    fluid = np.nonzero(view.kind[view.o0:view.o1] == 0)[0] + view.o0
+    ref = np.array([paei_reference(view, i, a, boundary) for i in fluid])
+    np.testing.assert_allclose(out[fluid - view.o0], ref, rtol=1e-13, atol=0)

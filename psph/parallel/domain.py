@@ -266,6 +266,8 @@ class StripDomain:
         view = NeighbourView(**arrays, p=np.zeros(cell.size), cell=cell,
                              cell_start=cell_start_of_sorted(cell, n_cells),
                              ny=self.lattice.ny, ncols=self.ncols, col0=self.col0,
+                             x0=self.lattice.x0 + self.col0 * self.lattice.cs,
+                             y0=self.lattice.y0, cs=self.lattice.cs,
                              o0=nl, o1=nl + owned.n, halo=(left, right))
         return view
 

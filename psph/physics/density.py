@@ -35,13 +35,36 @@ CORRECTIONS = ("none", "paei", "shepard", "delta")
 REINITIALISING = ("paei", "shepard")  # the ones applied every `density.every` steps
 
 
+# Cells scanned for an element are those its square meets, widened by this
+# fraction of a cell so that floating-point rounding can never drop a member
+# that lies on the square's edge (an extra cell only costs rejected candidates).
+EDGE_MARGIN = 1e-6
+
+
 @njit(cache=True)
-def paei_density(x, y, rho, m, kind, cell, cell_start, ny, ncols, o0, o1,
+def _element_cells(c, lo_edge, hi_edge, origin, inv_cs, n):
+    """Cells [first, last] along one axis that the interval [lo_edge, hi_edge]
+    meets, within the REACH cells either side of the particle's own cell c
+    (the neighbour search's reach) and the lattice [0, n)."""
+    first = int(math.floor((lo_edge - origin) * inv_cs - EDGE_MARGIN))
+    last = int(math.floor((hi_edge - origin) * inv_cs + EDGE_MARGIN))
+    return max(first, c - REACH, 0), min(last, c + REACH, n - 1)
+
+
+@njit(cache=True)
+def paei_density(x, y, rho, m, kind, cell, cell_start, ny, ncols, x0, y0, cs, o0, o1,
                  half_width, use_boundary, out):
     """PAEI corrected density of the fluid particles i in [o0, o1), written to
     out[i - o0] (other particles keep their rho).  Members k: |x_k - x_i| <= a
-    and |y_k - y_i| <= a, fluid only unless ``use_boundary``."""
+    and |y_k - y_i| <= a, fluid only unless ``use_boundary``.
+
+    Only the cells that the element's square meets are scanned ((x0, y0):
+    the corner of local cell 0, cs the cell size): with the default a = h
+    and cells 2h wide that is 2 x 2 cells instead of 3 x 3.  The members and
+    the order in which they are summed are those of the full scan, so the
+    result is the same to the bit."""
     inv_a = 1.0 / half_width
+    inv_cs = 1.0 / cs
     for i in range(o0, o1):
         if kind[i] != FLUID:
             out[i - o0] = rho[i]
@@ -50,6 +73,8 @@ def paei_density(x, y, rho, m, kind, cell, cell_start, ny, ncols, o0, o1,
         yi = y[i]
         cx = cell[i] // ny
         cy = cell[i] - cx * ny
+        c_first, c_last = _element_cells(cx, xi - half_width, xi + half_width, x0, inv_cs, ncols)
+        r_first, r_last = _element_cells(cy, yi - half_width, yi + half_width, y0, inv_cs, ny)
         m1 = 0.0
         m2 = 0.0
         m3 = 0.0
@@ -58,9 +83,8 @@ def paei_density(x, y, rho, m, kind, cell, cell_start, ny, ncols, o0, o1,
         d2 = 0.0
         d3 = 0.0
         d4 = 0.0
-        for cc in range(max(cx - REACH, 0), min(cx + REACH, ncols - 1) + 1):
-            lo, hi = column_range(cell_start, ny, cc, cy)
-            for k in range(lo, hi):
+        for cc in range(c_first, c_last + 1):
+            for k in range(cell_start[cc * ny + r_first], cell_start[cc * ny + r_last + 1]):
                 if kind[k] != FLUID and not use_boundary:
                     continue
                 r = (x[k] - xi) * inv_a

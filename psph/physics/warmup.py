@@ -43,7 +43,7 @@ def compile_kernels() -> None:
     copy_boundary_values(kind, p, f, 0, p.copy(), f.copy())
     fluid_rates(x, y, z, z, f, p, f, kind, cell, cs, 1, 1, 0, n,
                 0.1, 0, 1.0, 0.01, 1e-6, 0.0, -1.0, 0, 0.1, z.copy(), z.copy(), z.copy())
-    paei_density(x, y, f, f, kind, cell, cs, 1, 1, 0, n, 0.2, False, z.copy())
+    paei_density(x, y, f, f, kind, cell, cs, 1, 1, 0.0, 0.0, 1.0, 0, n, 0.2, False, z.copy())
     shepard_density(x, y, f, f, kind, cell, cs, 1, 1, 0, n, 0.1, 0, z.copy())
     half_kick(z.copy(), z.copy(), f.copy(), z, z, z, kind, 0.1)
     kick_drift(x, y, z, z, f, z, z, z, kind, 0.1)
