@@ -110,7 +110,8 @@ def compute_rates(dom: StripDomain, owned: Particles, dt: float, prm: SolverPara
                         view.cell, view.cell_start, view.ny, view.ncols, view.o0, view.o1,
                         prm.h, prm.kernel, prm.c0, prm.alpha, prm.nu, prm.gx, prm.gy,
                         prm.pressure_form, prm.delta, owned.ax, owned.ay, owned.drho)
-    _keep_boundary_values(owned, view)
+    # boundary particles keep their extrapolated p and rho (for the output)
+    copy_boundary_values(owned.kind, view.p, view.rho, view.o0, owned.p, owned.rho)
     if prm.bodies:
         reduce_body_loads(dom, owned, view, prm, bodies or [])
     return math.sqrt(amax2)
@@ -149,11 +150,6 @@ def move_bodies(owned: Particles, prm: SolverParams, bodies: list[BodyState],
         vel = (state.vx + half * ax, state.vy + half * ay, state.omega + half * al)
         place_body_particles(owned.x, owned.y, owned.vx, owned.vy, owned.bx, owned.by,
                              owned.body == b, state, vel)
-
-
-def _keep_boundary_values(owned: Particles, view: NeighbourView) -> None:
-    """Boundary particles keep their extrapolated p and rho (for output)."""
-    copy_boundary_values(owned.kind, view.p, view.rho, view.o0, owned.p, owned.rho)
 
 
 def correct_density(dom: StripDomain, owned: Particles, prm: SolverParams) -> None:
