@@ -3,9 +3,10 @@
 Reductions that feed back into the dynamics must not depend on the number
 or order of ranks (DESIGN section 6):
 - min / max are exact in any order;
-- sums use :meth:`Comm.exact_sums`, which gathers the per-particle terms and
-  adds them with :func:`math.fsum` (correctly rounded, hence independent of
-  the order of the terms and of how they were split over ranks).
+- sums use :meth:`Comm.exact_sums`: every rank turns its per-particle terms
+  into the exact partials of their sum, the partials are gathered and added
+  with :func:`math.fsum` (correctly rounded, hence independent of the order
+  of the terms and of how they were split over ranks).
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ import numpy as np
 from mpi4py import MPI
 
 from psph.errors import PsphError
+from psph.physics.summation import column_partials
 
 T = TypeVar("T")
 
@@ -63,7 +65,9 @@ class Comm:
         """All ranks' rows of a 2D float64 array, concatenated in rank order."""
         rows = np.ascontiguousarray(rows, dtype=np.float64)
         ncol = rows.shape[1]
-        counts = np.array(self.mpi.allgather(rows.shape[0]), dtype=np.int64) * ncol
+        counts = np.empty(self.size, dtype=np.int64)
+        self.mpi.Allgather(np.array([rows.shape[0]], dtype=np.int64), counts)
+        counts *= ncol
         out = np.empty((int(counts.sum()) // max(ncol, 1), ncol))
         displs = np.concatenate([[0], np.cumsum(counts)[:-1]])
         self.mpi.Allgatherv(rows, [out, counts, displs, MPI.DOUBLE])
@@ -71,13 +75,22 @@ class Comm:
 
     def exact_sums(self, terms: np.ndarray) -> np.ndarray:
         """Column sums of the (n_local, k) terms of all ranks, each correctly
-        rounded (math.fsum), so independent of the rank count and order."""
+        rounded (math.fsum), so independent of the rank count and order.
+
+        Each rank reduces its terms to the exact partials of its column sums
+        (psph.physics.summation, a few doubles per column) and only those
+        travel; math.fsum over everyone's partials is the correctly rounded
+        sum of all the terms, the double that fsum over all of them gives."""
         terms = np.asarray(terms, dtype=np.float64)
         if terms.ndim == 1:
             terms = terms[:, None]
-        everything = self.gatherv_rows(terms)
-        # fsum over a list of Python floats: about 2x faster than over a numpy column
-        return np.array([math.fsum(column) for column in everything.T.tolist()])
+        k = terms.shape[1]
+        parts, count = column_partials(np.ascontiguousarray(terms))
+        mine = np.concatenate([np.stack([np.full(c, j, dtype=np.float64), parts[j, :c]], axis=1)
+                               for j, c in enumerate(count.tolist())] or [np.empty((0, 2))])
+        everything = self.gatherv_rows(mine)
+        column = everything[:, 0]
+        return np.array([math.fsum(everything[column == j, 1].tolist()) for j in range(k)])
 
     # --------------------------------------------------------- small objects
     def allgather(self, obj: T) -> list[T]:

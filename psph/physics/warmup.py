@@ -14,6 +14,7 @@ from psph.physics.guard import first_unphysical
 from psph.physics.integrate import half_kick, kick_drift, max_speed2, predict
 from psph.physics.neighbours import (canonical_permutation, cell_columns_rows, cell_start_of_sorted,
                                      gather_union, resort_permutation, union_permutation)
+from psph.physics.summation import column_partials
 
 
 def compile_kernels() -> None:
@@ -50,5 +51,6 @@ def compile_kernels() -> None:
     predict(z, z, f, z, z, z, kind, 0.1)
     max_speed2(z, z, kind)
     first_unphysical(x, y, z, z, f, z, z, z, kind, 0.0, 1.0, 0.0, 1.0, 0.5, 2.0)
+    column_partials(np.stack([x, y], axis=1))
     body_particle_forces(x, y, z, z, f, p, f, kind, cell, cs, 1, 1, 0, n,
                          0.1, 0, 1.0, 0.01, 1e-6, 0, z.copy(), z.copy())
