@@ -86,9 +86,9 @@ class Comm:
             terms = terms[:, None]
         k = terms.shape[1]
         parts, count = column_partials(np.ascontiguousarray(terms))
-        mine = np.concatenate([np.stack([np.full(c, j, dtype=np.float64), parts[j, :c]], axis=1)
-                               for j, c in enumerate(count.tolist())] or [np.empty((0, 2))])
-        everything = self.gatherv_rows(mine)
+        used = np.arange(parts.shape[1]) < count[:, None]  # column j's first count[j] partials
+        mine = np.stack([np.repeat(np.arange(k, dtype=np.float64), count), parts[used]], axis=1)
+        everything = self.gatherv_rows(mine)  # rows (column, partial)
         column = everything[:, 0]
         return np.array([math.fsum(everything[column == j, 1].tolist()) for j in range(k)])
 
