@@ -2,7 +2,7 @@
 import numpy as np
 
 from psph.physics.neighbours import (Lattice, canonical_permutation, cell_columns_rows,
-                                     cell_start_of_sorted, count_neighbours)
+                                     cell_start_of_sorted, count_neighbours, strip_moves)
 
 
 def _cells(x, y, lat):
@@ -30,6 +30,24 @@ def test_cell_lists_match_brute_force():
     d2 = (xs[:, None] - xs[None, :]) ** 2 + (ys[:, None] - ys[None, :]) ** 2
     brute = (d2 < radius**2).sum(axis=1) - 1
     np.testing.assert_array_equal(counts, brute)
+
+
+def test_strip_moves_match_searchsorted_over_the_cuts():
+    """Each rank's stay mask, leavers, their owners and the first far jump
+    (owner not a neighbour) equal numpy's searchsorted over the cuts."""
+    rng = np.random.default_rng(5)
+    cuts = np.array([0, 3, 4, 9, 15, 20], dtype=np.int64)
+    ix = rng.integers(0, 20, 400).astype(np.int64)
+    for rank in range(cuts.size - 1):
+        owner = np.searchsorted(cuts, ix, side="right") - 1
+        stay, leaving, dest, first_far = strip_moves(ix, cuts, rank)
+        np.testing.assert_array_equal(stay, owner == rank)
+        np.testing.assert_array_equal(leaving, np.flatnonzero(owner != rank))
+        np.testing.assert_array_equal(dest, owner[owner != rank])
+        far = np.flatnonzero(np.abs(owner - rank) > 1)
+        assert first_far == (far[0] if far.size else -1)
+    near = np.array([5, 3, 8, 9, 4], dtype=np.int64)  # rank 2 and its neighbours only
+    assert strip_moves(near, cuts, 2)[3] == -1
 
 
 def test_canonical_order_is_cell_then_gid():

@@ -20,7 +20,7 @@ from psph.parallel.halo import alltoallv_rows, exchange_with_neighbours, pack
 from psph.particles import ALL_FIELDS, NeighbourView, Particles
 from psph.physics.neighbours import (REACH, Lattice, canonical_permutation, cell_columns_rows,
                                      cell_start_of_sorted, gather_union, resort_permutation,
-                                     union_permutation)
+                                     strip_moves, union_permutation)
 
 HALO_COLUMNS = REACH  # lattice columns within one interaction radius of a cut
 VIEW_FIELDS = ("x", "y", "vx", "vy", "rho", "m", "kind", "gid")
@@ -133,29 +133,28 @@ class StripDomain:
             self.raise_everywhere(problem)
             stay, arrived = np.ones(owned.n, dtype=np.bool_), Particles.empty(0)
         else:
-            dest = (strips.owner_of_columns(self.cuts, ix) if first_out < 0
-                    else np.full(owned.n, self.comm.rank))
-            if problem is None and not allow_far:
-                problem = self._far_jump(owned, dest)
+            if first_out < 0:
+                stay, leaving, dest, first_far = strip_moves(ix, self.cuts, self.comm.rank)
+            else:  # the error is raised below; nobody moves
+                stay, leaving, dest, first_far = (np.ones(owned.n, np.bool_),
+                                                  np.empty(0, np.int64), np.empty(0, np.int64), -1)
+            if problem is None and not allow_far and first_far >= 0:
+                problem = self._far_jump(owned, first_far,
+                                         int(dest[np.searchsorted(leaving, first_far)]))
             self.raise_everywhere(problem)
-            stay = dest == self.comm.rank
-            leaving = np.flatnonzero(~stay)
             rows = pack([getattr(owned, f) for f in ALL_FIELDS], leaving)
-            arrived = unpack_particles(alltoallv_rows(self.comm, rows, dest[leaving]))
+            arrived = unpack_particles(alltoallv_rows(self.comm, rows, dest))
         t1 = time.perf_counter()
         owned = self._sorted_union(owned, ix, iy, stay, arrived)
         self.seconds["migrate"] += t1 - t0
         self.seconds["sort"] += time.perf_counter() - t1
         return owned
 
-    def _far_jump(self, owned: Particles, dest: np.ndarray) -> tuple[str, str] | None:
-        """A particle whose new owner is not this rank or a neighbour."""
-        far = np.nonzero(np.abs(dest - self.comm.rank) > 1)[0]
-        if not far.size:
-            return None
-        k = far[0]
+    def _far_jump(self, owned: Particles, k: int, dest: int) -> tuple[str, str]:
+        """The error for particle k, whose new owner ``dest`` is not this rank
+        or a neighbour."""
         return ("MigrationError", f"particle gid {owned.gid[k]} at x = {owned.x[k]:.6g} m "
-                f"skipped a whole strip in one step (rank {self.comm.rank} -> {dest[k]})")
+                f"skipped a whole strip in one step (rank {self.comm.rank} -> {dest})")
 
     def _sorted_union(self, owned: Particles, ix: np.ndarray, iy: np.ndarray, stay: np.ndarray,
                       arrived: Particles) -> Particles:

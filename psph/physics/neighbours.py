@@ -85,6 +85,42 @@ def cell_columns_rows(x, y, x0, y0, cs, nx, ny, ix, iy):
 
 
 @njit(cache=True)
+def strip_moves(ix, cuts, rank):
+    """Where the particles of strip ``rank`` go: rank r owns the lattice
+    columns [cuts[r], cuts[r+1]), ix are the particles' columns (all inside
+    the lattice).  One pass instead of numpy's searchsorted, comparison and
+    nonzero.  Returns (stay, leaving, dest, first_far): stay[k] is True for
+    the particles whose column is still the rank's, leaving the indices of
+    the others in ascending order, dest their new owners, first_far the
+    first of them whose owner is not rank +- 1 (-1 if none)."""
+    n = ix.size
+    stay = np.empty(n, np.bool_)
+    leaving = np.empty(n, np.int64)
+    dest = np.empty(n, np.int64)
+    lo = cuts[rank]
+    hi = cuts[rank + 1]
+    k = 0
+    first_far = -1
+    for i in range(n):
+        c = ix[i]
+        if c >= lo and c < hi:
+            stay[i] = True
+            continue
+        stay[i] = False
+        r = rank
+        while c < cuts[r]:
+            r -= 1
+        while c >= cuts[r + 1]:
+            r += 1
+        if first_far < 0 and (r < rank - 1 or r > rank + 1):
+            first_far = i
+        leaving[k] = i
+        dest[k] = r
+        k += 1
+    return stay, leaving[:k], dest[:k], first_far
+
+
+@njit(cache=True)
 def canonical_permutation(cell, gid, n_cells):
     """Permutation sorting by (cell, gid): union_permutation of all the
     rows with nothing added (cells as lattice columns of one row each).

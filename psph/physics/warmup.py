@@ -13,7 +13,8 @@ from psph.physics.fluid import eos_pressure, fluid_rates
 from psph.physics.guard import first_unphysical
 from psph.physics.integrate import half_kick, kick_drift, max_speed2, predict
 from psph.physics.neighbours import (canonical_permutation, cell_columns_rows, cell_start_of_sorted,
-                                     gather_union, resort_permutation, union_permutation)
+                                     gather_union, resort_permutation, strip_moves,
+                                     union_permutation)
 from psph.physics.summation import column_partials
 
 
@@ -35,6 +36,7 @@ def compile_kernels() -> None:
     union_permutation(ix, iy, kind == 0, gid, ix, iy, gid, 0, 1, 1)
     resort_permutation(cell, 0, ix, iy, kind == 0, gid, ix, iy, gid, 0, 1)
     cs = cell_start_of_sorted(cell, 1)
+    strip_moves(ix, np.array([0, 1], dtype=np.int64), 0)
     for a in (x, kind, gid):  # the dtypes of the particle fields
         gather_union(a, a, gid, n)
     p = np.zeros(n)
