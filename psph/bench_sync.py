@@ -58,7 +58,7 @@ def main(argv: list[str] | None = None) -> None:
     from psph.parallel.comm import Comm
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--dx", type=float, default=0.00073, help="particle spacing [m] (87k particles)")
+    ap.add_argument("--dx", type=float, default=0.00073, help="particle spacing [m] (92k particles)")
     ap.add_argument("--steps", type=int, default=300, help="time steps")
     ap.add_argument("--cores", type=int, nargs="+", help="core of each rank")
     args = ap.parse_args(argv)
