@@ -17,7 +17,8 @@ from psph import cases
 from psph.cases.geometry import CaseSetup
 from psph.config import Config, to_toml
 from psph import restart as restart_io
-from psph.errors import BlowUpError, MigrationError, PsphError, StopRequested
+from psph.errors import BlowUpError, ConfigError, MigrationError, PsphError, StopRequested
+from psph.io.checkpoint import list_checkpoints
 from psph.io.hdf5 import ResultWriter
 from psph.io.xdmf import write_xdmf
 from psph.memory import keep_freed_heap
@@ -144,8 +145,23 @@ def set_up(cfg: Config, comm: Comm) -> tuple[CaseSetup, StripDomain, SolverParam
     return setup, dom, SolverParams.from_config(cfg, tuple(rigid for rigid, _ in setup.bodies), box)
 
 
+def refuse_earlier_checkpoints(out_dir: Path) -> None:
+    """A fresh run into a folder that holds another run's checkpoints would
+    replace the result file they continue, and its own checkpoints would be
+    pruned as older than those (output.checkpoint_keep): ConfigError, with
+    the ways out.  (Call on one rank; the file system is shared.)"""
+    folder = out_dir / "checkpoints"
+    found = list_checkpoints(folder)
+    if found:
+        raise ConfigError(f"{out_dir} holds {len(found)} checkpoint(s) of an earlier run in "
+                          f"{folder}: continue that run with --restart {found[-1]}, or remove "
+                          f"{folder}, or choose another --out")
+
+
 def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path | None,
               stop: StopRequest) -> RunSummary:
+    if restart is None:
+        comm.agree(lambda: refuse_earlier_checkpoints(out_dir) if comm.rank == 0 else None)
     setup, dom, prm = set_up(cfg, comm)
     n_total = setup.particles.n
     compile_s = warm_up(comm)

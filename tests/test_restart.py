@@ -140,3 +140,21 @@ def test_wall_clock_checkpoints(tmp_path):
     again = tmp_path / "again"
     psph_ok(["--restart", str(middle), "--out", str(again)])
     assert_same_results(out / "result.h5", again / "result.h5")
+
+
+def test_a_fresh_run_refuses_a_folder_with_another_runs_checkpoints(tmp_path):
+    """Otherwise it would replace the result file those checkpoints continue,
+    and prune its own checkpoints as older than them."""
+    out = tmp_path / "earlier"
+    psph_ok(["hydrostatic", "--max-steps", "30", "--out", str(out),
+             "--set", "output.checkpoint_every=10"])
+    files = sorted(out.rglob("*.h5"))
+    before = {p: p.read_bytes() for p in files}
+    res = run_psph(["hydrostatic", "--max-steps", "15", "--out", str(out), "--quiet",
+                    "--set", "output.checkpoint_every=5"], ranks=2)
+    assert res.returncode == 2, res.stderr[-3000:]
+    assert res.stderr.count("psph: error: ") == 1 and "Traceback" not in res.stderr, res.stderr
+    assert f"continue that run with --restart {out / 'checkpoints' / 'step_00000030.h5'}" in res.stderr
+    assert sorted(out.rglob("*.h5")) == files
+    assert all(p.read_bytes() == before[p] for p in files)
+    psph_ok(["--restart", str(out / "checkpoints" / "step_00000030.h5"), "--max-steps", "40"])
