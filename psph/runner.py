@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import shutil
+import sys
 import time
 import uuid
 from dataclasses import dataclass
@@ -158,10 +159,26 @@ def refuse_earlier_checkpoints(out_dir: Path) -> None:
                           f"{folder}, or choose another --out")
 
 
+def remove_earlier_blowup_dump(out_dir: Path) -> None:
+    """The blow-up dump of an earlier run in this folder describes a result
+    file that a fresh run replaces; left there, it would pass for this run's
+    (postproc/compare_density takes it as the sign of a blow-up).  Removed,
+    with a warning.  (Call on one rank.)"""
+    dump = out_dir / "blowup.h5"
+    if dump.exists():
+        dump.unlink()
+        sys.stderr.write(f"psph: warning: removed {dump}, the blow-up dump of an earlier run\n")
+
+
+def _prepare_fresh_output(out_dir: Path) -> None:
+    refuse_earlier_checkpoints(out_dir)
+    remove_earlier_blowup_dump(out_dir)
+
+
 def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path | None,
               stop: StopRequest) -> RunSummary:
     if restart is None:
-        comm.agree(lambda: refuse_earlier_checkpoints(out_dir) if comm.rank == 0 else None)
+        comm.agree(lambda: _prepare_fresh_output(out_dir) if comm.rank == 0 else None)
     setup, dom, prm = set_up(cfg, comm)
     n_total = setup.particles.n
     compile_s = warm_up(comm)

@@ -65,6 +65,12 @@ def test_last_good_state_is_the_state_before_the_failing_step(tmp_path):
         fluid = last["kind"][()] == 0  # the dump's fluid p is that of its rho, as in a frame
         assert np.array_equal(dump["particles"]["p"][()][fluid], last["p"][()][fluid])
 
+    # a fresh run in the same folder removes the stale dump (it would pass for its own)
+    again = run_psph(["dam_break", "--max-steps", "5", "--out", str(tmp_path / "bad"), "--quiet"])
+    assert again.returncode == 0, again.stderr
+    assert again.stderr.count("blow-up dump of an earlier run") == 1, again.stderr
+    assert not (tmp_path / "bad" / "blowup.h5").exists()
+
 
 def guard(**changes):
     n = 5
