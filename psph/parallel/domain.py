@@ -133,11 +133,8 @@ class StripDomain:
             self.raise_everywhere(problem)
             stay, arrived = np.ones(owned.n, dtype=np.bool_), Particles.empty(0)
         else:
-            if first_out < 0:
-                stay, leaving, dest, first_far = strip_moves(ix, self.cuts, self.comm.rank)
-            else:  # the error is raised below; nobody moves
-                stay, leaving, dest, first_far = (np.ones(owned.n, np.bool_),
-                                                  np.empty(0, np.int64), np.empty(0, np.int64), -1)
+            # (a particle outside the lattice has column 0 here; its error is raised below)
+            stay, leaving, dest, first_far = strip_moves(ix, self.cuts, self.comm.rank)
             if problem is None and not allow_far and first_far >= 0:
                 problem = self._far_jump(owned, first_far,
                                          int(dest[np.searchsorted(leaving, first_far)]))
