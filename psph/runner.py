@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import shutil
 import sys
 import time
@@ -18,9 +19,10 @@ from psph import cases
 from psph.cases.geometry import CaseSetup
 from psph.config import Config, to_toml
 from psph import restart as restart_io
-from psph.errors import BlowUpError, ConfigError, MigrationError, PsphError, StopRequested
+from psph.errors import (BlowUpError, ConfigError, MigrationError, OutputError, PsphError,
+                         StopRequested)
 from psph.io.checkpoint import list_checkpoints
-from psph.io.hdf5 import ResultWriter
+from psph.io.hdf5 import ResultWriter, first_segment
 from psph.io.xdmf import write_xdmf
 from psph.memory import keep_freed_heap
 from psph.parallel.comm import Comm
@@ -170,32 +172,46 @@ def remove_earlier_blowup_dump(out_dir: Path) -> None:
         sys.stderr.write(f"psph: warning: removed {dump}, the blow-up dump of an earlier run\n")
 
 
-def _prepare_fresh_output(out_dir: Path) -> None:
-    refuse_earlier_checkpoints(out_dir)
-    remove_earlier_blowup_dump(out_dir)
+def make_output_folder(out_dir: Path) -> None:
+    """Create the output folder (and its parents), or ConfigError naming why
+    not: checked before the set-up, so a bad --out costs no compile time.
+    (Call on one rank.)"""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError(f"output folder {out_dir} (--out): exists and is not a folder")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"output folder {out_dir} (--out): cannot create it "
+                          f"({exc.strerror or exc})") from None
+    if not os.access(out_dir, os.W_OK | os.X_OK):
+        raise ConfigError(f"output folder {out_dir} (--out): not writable")
+
+
+def _prepare_output(out_dir: Path, fresh: bool) -> None:
+    make_output_folder(out_dir)
+    if fresh:
+        refuse_earlier_checkpoints(out_dir)
+        remove_earlier_blowup_dump(out_dir)
 
 
 def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path | None,
               stop: StopRequest) -> RunSummary:
-    if restart is None:
-        comm.agree(lambda: _prepare_fresh_output(out_dir) if comm.rank == 0 else None)
+    comm.agree(lambda: _prepare_output(out_dir, fresh=restart is None) if comm.rank == 0 else None)
     setup, dom, prm = set_up(cfg, comm)
     n_total = setup.particles.n
     compile_s = warm_up(comm)
-    if comm.rank == 0:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    comm.barrier()
     result = out_dir / "result.h5"
     if restart is None:
         state = initialise(dom, dom.distribute(setup.particles), prm,
                            [state for _, state in setup.bodies])
         schedule = Schedule(run_id=comm.bcast(uuid.uuid4().hex if comm.rank == 0 else None))
-        attrs = {"psph_version": psph.__version__, "case": cfg.case, "config": to_toml(cfg),
-                 "n_ranks": comm.size, "run_id": schedule.run_id}
+        attrs = dict(segment_attrs(cfg, comm), case=cfg.case, run_id=schedule.run_id,
+                     segments=first_segment(comm.size))
         writer = ResultWriter(result, comm.mpi, attrs)
     else:
         state, schedule = resume_state(restart, comm, dom, n_total)
-        writer = comm.agree(lambda: open_for_restart(restart, result, comm, schedule))
+        writer = comm.agree(lambda: open_for_restart(restart, result, comm, schedule,
+                                                     state.step, segment_attrs(cfg, comm)))
     initial_cuts = tuple(int(c) for c in dom.cuts)
     loop = TimeLoop(cfg, comm, dom, prm, writer, n_total, out_dir, schedule)
     try:
@@ -228,16 +244,26 @@ def resume_state(path: Path, comm: Comm, dom: StripDomain, n_total: int
     return RunState(owned=owned, t=snap.t, step=snap.step, dt=snap.dt, bodies=snap.bodies), schedule
 
 
-def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Schedule) -> ResultWriter:
-    """The result file, cut back to what it held at the checkpoint.  A restart
-    into another folder (--out) starts from a copy of the original result file
-    (the one beside the checkpoints/ folder)."""
+def segment_attrs(cfg: Config, comm: Comm) -> dict:
+    """Root attributes of the result file that a restart renews."""
+    return {"psph_version": psph.__version__, "config": to_toml(cfg), "n_ranks": comm.size}
+
+
+def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Schedule,
+                     step: int, attrs: dict) -> ResultWriter:
+    """The result file, cut back to what it held at the checkpoint, its root
+    attributes renewed (``attrs``) and the restart recorded in ``segments``.
+    A restart into another folder (--out) starts from a copy of the original
+    result file (the one beside the checkpoints/ folder)."""
     original = checkpoint.resolve().parent.parent / "result.h5"
     if not result.exists() and original.exists() and comm.rank == 0:
         shutil.copyfile(original, result)
     comm.barrier()
-    return ResultWriter.resume(result, comm.mpi, schedule.frame + 1, schedule.series_lengths,
-                               run_id=schedule.run_id)
+    try:
+        return ResultWriter.resume(result, comm.mpi, schedule.frame + 1, schedule.series_lengths,
+                                   run_id=schedule.run_id, step=step, attrs=attrs)
+    except OutputError as exc:  # a result file that is not this run's: bad input (exit 2)
+        raise ConfigError(f"--restart {checkpoint}: {exc}") from None
 
 
 def _record(writer: ResultWriter, comm: Comm, state: RunState, prm: SolverParams,

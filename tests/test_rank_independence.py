@@ -10,7 +10,7 @@ from conftest import run_psph
 from result_files import assert_same_results, datasets
 
 STEPS = 300
-UNRANKED_ATTRS = {"n_ranks", "run_id"}  # the rank count is recorded by design; run_id is unique
+UNRANKED_ATTRS = {"n_ranks", "segments", "run_id"}  # the rank count is recorded by design; run_id is unique
 
 
 def run_ranks(base, correction, rank_counts, case="dam_break", interval=0.004):
@@ -44,7 +44,7 @@ def assert_identical(path_a, path_b):
 def test_bit_identical_to_one_rank(runs, ranks):
     assert_identical(runs[1], runs[ranks])
     with h5py.File(runs[ranks], "r") as f:
-        assert f.attrs["n_ranks"] == ranks
+        assert f.attrs["n_ranks"] == ranks and f.attrs["segments"].tolist() == [[0, ranks]]
 
 
 @pytest.mark.parametrize("correction", ["none", "shepard", "delta"])

@@ -2,6 +2,9 @@
 its checkpoint, on the same or another rank count, equals the uninterrupted
 run bit for bit (every frame, the diagnostics and the body history).
 Launches psph (and mpirun) itself."""
+import shutil
+import tomllib
+
 import h5py
 import pytest
 
@@ -43,6 +46,10 @@ def test_restart_equals_the_uninterrupted_run(uninterrupted, ranks_before, ranks
         assert f.attrs["n_ranks"] == ranks_before and f.attrs["step"] == HALF
     psph_ok(["--restart", str(checkpoint), "--max-steps", str(STEPS)], ranks=ranks_after)
     assert_same_results(reference, first / "result.h5")
+    with h5py.File(first / "result.h5", "r") as f:  # the root attributes tell the latest segment
+        assert tomllib.loads(f.attrs["config"])["run"]["max_steps"] == STEPS
+        assert f.attrs["n_ranks"] == ranks_after
+        assert f.attrs["segments"].tolist() == [[0, ranks_before], [HALF, ranks_after]]
     if case == "floating_body":
         with h5py.File(reference, "r") as f:
             assert f["body/theta"].shape[0] > 2 and f["body/theta"][-1] != 0.0
@@ -122,8 +129,19 @@ def test_restart_never_touches_another_runs_result_file(tmp_path):
     psph_ok(["hydrostatic", "--max-steps", "5", "--out", str(other)])
     before = (other / "result.h5").read_bytes()
     res = restart_error(["--restart", "CKPT", "--out", str(other)], tmp_path)
-    assert res.returncode != 0 and "holds another run" in res.stderr, res.stderr
+    assert res.returncode == 2 and "holds another run" in res.stderr, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
     assert (other / "result.h5").read_bytes() == before
+
+
+def test_restart_without_its_result_file_is_bad_input(tmp_path):
+    restart_error([], tmp_path)
+    alone = tmp_path / "alone" / "checkpoints"
+    alone.mkdir(parents=True)
+    ckpt = shutil.copy(tmp_path / "base" / "checkpoints" / "step_00000010.h5", alone)
+    res = run_psph(["--restart", str(ckpt)], timeout=120)
+    assert res.returncode == 2 and "result.h5 does not exist" in res.stderr, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
 
 
 def test_wall_clock_checkpoints(tmp_path):

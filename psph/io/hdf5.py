@@ -3,7 +3,10 @@
 
 Layout (DESIGN section 7):
 
-    /                 attrs: psph_version, case, config (TOML text), n_ranks
+    /                 attrs: psph_version, case, config (TOML text), n_ranks,
+                      run_id, segments (K, 2): [first step, n_ranks] of each
+                      segment of the run (a fresh start, then each restart);
+                      config and n_ranks are those of the latest segment
     /frames/NNNNNN/   attrs: time, step; datasets gid, kind, x (N,2), v (N,2),
                       rho, p, m, rows in ascending gid order
     /diagnostics/     time series (one dataset per quantity)
@@ -59,12 +62,17 @@ class ResultWriter:
 
     @classmethod
     def resume(cls, path: str | Path, mpi_comm: Any, n_frames: int,
-               series_lengths: Mapping[str, int], run_id: str) -> "ResultWriter":
+               series_lengths: Mapping[str, int], run_id: str, step: int,
+               attrs: Mapping[str, Any]) -> "ResultWriter":
         """Reopen a result file to continue a run from a checkpoint: keep the
         first ``n_frames`` frames and the first ``series_lengths["group/name"]``
         records of each time series (what the file held when the checkpoint
         was written), drop whatever came later.  The file must carry the
-        checkpoint's ``run_id``: a result file of another run is never touched."""
+        checkpoint's ``run_id``: a result file of another run is never touched.
+        The root attributes are updated with ``attrs`` (the new segment's
+        config and n_ranks), and ``segments`` gets the row [step, n_ranks],
+        replacing the segments that started after ``step`` (dropped with
+        their output)."""
         if not Path(path).is_file():
             raise OutputError(f"cannot restart: the result file {path} does not exist")
         self = cls(path, mpi_comm, mode="r+")
@@ -75,6 +83,7 @@ class ResultWriter:
                                   f"(run_id {found or 'none'}, the checkpoint's is {run_id}); "
                                   f"choose an empty --out folder")
             _truncate(self.file, n_frames, series_lengths)
+            _start_segment(self.file, step, attrs)
         except OutputError:
             self.file.close()
             raise
@@ -192,6 +201,19 @@ def read_series(path: str | Path, series: str) -> dict[str, np.ndarray]:
 def read_attrs(path: str | Path) -> dict[str, Any]:
     with h5py.File(str(path), "r") as f:
         return decoded_attrs(f)
+
+
+def first_segment(n_ranks: int) -> np.ndarray:
+    """The ``segments`` attribute of a fresh run: [[0, n_ranks]]."""
+    return np.array([[0, n_ranks]], dtype=np.int64)
+
+
+def _start_segment(f: h5py.File, step: int, attrs: Mapping[str, Any]) -> None:
+    """Record a restart at ``step`` in the root attributes (collective)."""
+    old = np.asarray(f.attrs.get("segments", first_segment(0)[:0]), dtype=np.int64).reshape(-1, 2)
+    kept = old[old[:, 0] < step]
+    f.attrs.update(attrs)
+    f.attrs["segments"] = np.vstack([kept, [[step, int(attrs["n_ranks"])]]]).astype(np.int64)
 
 
 def decoded_attrs(obj: h5py.File | h5py.Group) -> dict[str, Any]:
