@@ -62,7 +62,7 @@ class NumericsConfig:
     cfl: float = _spec(0.25, gt=0, le=1.0, doc="CFL number of the adaptive time step")
     pressure_form: str = _spec("monaghan", choices=("monaghan", "sum"),
                                doc="pressure gradient: p_i/rho_i^2+p_j/rho_j^2 (monaghan) or (p_i+p_j)/(rho_i rho_j) (sum)")
-    wall_layers: int = _spec(0, ge=0, doc="layers of wall dummy particles; 0 = enough to cover the kernel support")
+    wall_layers: int = _spec(0, ge=0, doc="layers of wall dummy particles, at least 2h/dx; 0 = just enough to cover the kernel support")
     wall_tension: bool = _spec(False, doc="let wall/body dummy particles take a negative extrapolated "
                                           "pressure (Adami et al. 2012 as published); false clips it at 0")
 
@@ -277,6 +277,7 @@ def _check_consistency(cfg: Config) -> None:
                           f"4 particles across (dx <= {min(t.water_width, t.water_depth) / 4:g})")
     if min(t.width, t.height) / dx > 20000:
         raise ConfigError(f"numerics.dx = {dx} is too fine for this tank (more than 20000 particles across)")
+    _check_wall_layers(cfg.numerics)
     g = cfg.guard
     if g.density_min >= g.density_max:
         raise ConfigError(f"guard.density_min = {g.density_min:g} must be below guard.density_max = {g.density_max:g}")
@@ -296,6 +297,17 @@ def _check_consistency(cfg: Config) -> None:
     if not 0 < m < math.inf:
         raise ConfigError(f"the particle mass fluid.rho0*dx^2 = {m:g} (fluid.rho0 = {cfg.fluid.rho0:g}, "
                           f"numerics.dx = {dx:g}) must be positive and finite")
+
+
+def _check_wall_layers(n: NumericsConfig) -> None:
+    """Walls thinner than the kernel support 2h leave the fluid particles
+    near them with a truncated kernel sum (Adami et al. 2012, sec. 2.3: the
+    dummy layers fill the support), so they are refused."""
+    needed = math.ceil(2.0 * n.h_factor - 1e-9)
+    if 0 < n.wall_layers < needed:
+        raise ConfigError(f"numerics.wall_layers = {n.wall_layers}: the walls must cover the kernel "
+                          f"support 2h = {2.0 * n.h_factor:g} dx (numerics.h_factor = {n.h_factor:g}), "
+                          f"at least {needed} layers; 0 = just enough")
 
 
 def max_particles(cfg: Config) -> float:

@@ -30,6 +30,12 @@ def test_defaults_and_layers():
     assert again == cfg
 
 
+def test_walls_as_deep_as_the_kernel_support_are_accepted():
+    for layers in (0, 3, 5):
+        build_config(raw(numerics={"wall_layers": layers}), cases.names())
+    build_config(raw(numerics={"wall_layers": 4, "h_factor": 1.6}), cases.names())
+
+
 def test_bare_string_override():
     assert parse_override("numerics.kernel=cubic") == {"numerics": {"kernel": "cubic"}}
     assert parse_override("numerics.dx=0.01") == {"numerics": {"dx": 0.01}}
@@ -53,6 +59,9 @@ def test_bare_string_override():
     ({"guard": {"density_min": 1.2}}, ["guard.density_min", "must be <= 1.0"]),
     ({"output": {"checkpoint_keep": 0}}, ["output.checkpoint_keep", "must be >= 1"]),
     ({"output": {"checkpoint_seconds": -5}}, ["output.checkpoint_seconds", "must be >= 0"]),
+    # h = 1.5 dx: the support 2h = 3 dx needs 3 layers (and h = 1.6 dx, 3.2 dx, 4)
+    ({"numerics": {"wall_layers": 2}}, ["numerics.wall_layers = 2", "at least 3 layers"]),
+    ({"numerics": {"wall_layers": 3, "h_factor": 1.6}}, ["numerics.wall_layers = 3", "at least 4"]),
 ])
 def test_bad_values_name_key_and_allowed(sections, words):
     with pytest.raises(ConfigError) as err:
