@@ -21,7 +21,7 @@ from psph.config import Config, to_toml
 from psph import restart as restart_io
 from psph.errors import (BlowUpError, ConfigError, MigrationError, OutputError, PsphError,
                          StopRequested)
-from psph.io.checkpoint import list_checkpoints
+from psph.io.checkpoint import checkpoint_step, list_checkpoints
 from psph.io.hdf5 import ResultWriter, first_segment
 from psph.io.xdmf import write_xdmf
 from psph.memory import keep_freed_heap
@@ -210,6 +210,8 @@ def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path
         writer = ResultWriter(result, comm.mpi, attrs)
     else:
         state, schedule = resume_state(restart, comm, dom, n_total)
+        comm.agree(lambda: check_restart(cfg, restart, out_dir, state.step, state.t)
+                   if comm.rank == 0 else None)
         writer = comm.agree(lambda: open_for_restart(restart, result, comm, schedule,
                                                      state.step, segment_attrs(cfg, comm)))
     initial_cuts = tuple(int(c) for c in dom.cuts)
@@ -244,9 +246,39 @@ def resume_state(path: Path, comm: Comm, dom: StripDomain, n_total: int
     return RunState(owned=owned, t=snap.t, step=snap.step, dt=snap.dt, bodies=snap.bodies), schedule
 
 
+def check_restart(cfg: Config, checkpoint: Path, out_dir: Path, step: int, t: float) -> None:
+    """ConfigError for a restart that would run nothing, or that would cut
+    back a result file whose later output has later checkpoints in the same
+    folder (the cut would lose that output for good, and pruning would take
+    the stale checkpoints for the newest).  (Call on one rank.)"""
+    run = cfg.run
+    if run.max_steps and run.max_steps <= step:
+        raise ConfigError(f"--restart {checkpoint}: run.max_steps = {run.max_steps} is not beyond "
+                          f"the checkpoint's step {step} (steps count from the run's start)")
+    if run.end_time <= t * (1 + 1e-12):
+        raise ConfigError(f"--restart {checkpoint}: run.end_time = {run.end_time:g} s is not beyond "
+                          f"the checkpoint's time {t:.6g} s (give a later --end-time)")
+    later = [c for c in list_checkpoints(out_dir / "checkpoints") if checkpoint_step(c) > step]
+    if later:
+        raise ConfigError(f"--restart {checkpoint}: {out_dir} holds later checkpoints (up to "
+                          f"{later[-1].name}); continuing here from step {step} would discard "
+                          f"their output.  Restart from {later[-1]}, or continue from this one "
+                          f"into another folder (--out), or remove the later checkpoints")
+
+
 def segment_attrs(cfg: Config, comm: Comm) -> dict:
     """Root attributes of the result file that a restart renews."""
     return {"psph_version": psph.__version__, "config": to_toml(cfg), "n_ranks": comm.size}
+
+
+def _copy_result(original: Path, result: Path) -> None:
+    if result.exists() or not original.exists():
+        return
+    try:
+        shutil.copyfile(original, result)
+    except OSError as exc:
+        raise ConfigError(f"cannot copy {original} to {result} (--out): "
+                          f"{exc.strerror or exc}") from None
 
 
 def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Schedule,
@@ -256,9 +288,7 @@ def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Sched
     A restart into another folder (--out) starts from a copy of the original
     result file (the one beside the checkpoints/ folder)."""
     original = checkpoint.resolve().parent.parent / "result.h5"
-    if not result.exists() and original.exists() and comm.rank == 0:
-        shutil.copyfile(original, result)
-    comm.barrier()
+    comm.agree(lambda: _copy_result(original, result) if comm.rank == 0 else None)
     try:
         return ResultWriter.resume(result, comm.mpi, schedule.frame + 1, schedule.series_lengths,
                                    run_id=schedule.run_id, step=step, attrs=attrs)

@@ -128,10 +128,40 @@ def test_restart_never_touches_another_runs_result_file(tmp_path):
     other = tmp_path / "other"
     psph_ok(["hydrostatic", "--max-steps", "5", "--out", str(other)])
     before = (other / "result.h5").read_bytes()
-    res = restart_error(["--restart", "CKPT", "--out", str(other)], tmp_path)
+    res = restart_error(["--restart", "CKPT", "--max-steps", "20", "--out", str(other)], tmp_path)
     assert res.returncode == 2 and "holds another run" in res.stderr, res.stderr
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
     assert (other / "result.h5").read_bytes() == before
+
+
+def test_restart_never_discards_output_that_later_checkpoints_continue(tmp_path):
+    """Continuing in place from step 10 would cut the result file back to
+    step 10 although the checkpoint of step 20 continues it: refused, the
+    folder untouched; into another folder it is a branch and runs."""
+    out = tmp_path / "run"
+    psph_ok(["hydrostatic", "--max-steps", "20", "--out", str(out),
+             "--set", "output.checkpoint_every=10", "--set", "output.interval=0.002"])
+    before = {p.name: p.read_bytes() for p in (out / "result.h5", *list_checkpoints(out / "checkpoints"))}
+    older = out / "checkpoints" / "step_00000010.h5"
+    res = run_psph(["--restart", str(older), "--max-steps", "30"], timeout=120)
+    assert res.returncode == 2 and "holds later checkpoints (up to step_00000020.h5)" in res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
+    assert {p.name: p.read_bytes() for p in (out / "result.h5", *list_checkpoints(out / "checkpoints"))} == before
+    psph_ok(["--restart", str(older), "--max-steps", "30", "--out", str(tmp_path / "branch")])
+    with h5py.File(tmp_path / "branch" / "result.h5", "r") as f:
+        assert f["diagnostics/step"][-1] == 30 and f.attrs["segments"].tolist() == [[0, 1], [10, 1]]
+    assert (out / "result.h5").read_bytes() == before["result.h5"]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--max-steps", "10"], "run.max_steps = 10 is not beyond the checkpoint's step 10"),
+    (["--max-steps", "4"], "run.max_steps = 4 is not beyond"),
+    (["--end-time", "1e-9", "--max-steps", "0"], "run.end_time = 1e-09 s is not beyond the checkpoint's time"),
+])
+def test_restart_that_would_run_nothing_is_bad_input(tmp_path, args, message):
+    res = restart_error(["--restart", "CKPT", *args], tmp_path)
+    assert res.returncode == 2 and message in res.stderr, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
 
 
 def test_restart_without_its_result_file_is_bad_input(tmp_path):
@@ -139,7 +169,7 @@ def test_restart_without_its_result_file_is_bad_input(tmp_path):
     alone = tmp_path / "alone" / "checkpoints"
     alone.mkdir(parents=True)
     ckpt = shutil.copy(tmp_path / "base" / "checkpoints" / "step_00000010.h5", alone)
-    res = run_psph(["--restart", str(ckpt)], timeout=120)
+    res = run_psph(["--restart", str(ckpt), "--max-steps", "20"], timeout=120)
     assert res.returncode == 2 and "result.h5 does not exist" in res.stderr, res.stderr
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
 

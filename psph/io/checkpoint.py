@@ -38,6 +38,12 @@ def checkpoint_name(step: int) -> str:
     return f"step_{step:08d}.h5"
 
 
+def checkpoint_step(path: str | Path) -> int:
+    """The step in a checkpoint's file name (-1 for another name)."""
+    m = _NAME.match(Path(path).name)
+    return int(m.group(1)) if m else -1
+
+
 def list_checkpoints(directory: str | Path) -> list[Path]:
     """The complete checkpoints in ``directory``, oldest first."""
     d = Path(directory)
