@@ -90,6 +90,10 @@ def _restart_config(args: argparse.Namespace):
         attrs = read_checkpoint_attrs(args.restart)
     except OutputError as exc:
         raise ConfigError(f"--restart: {exc}") from None
+    if "failed_step" in attrs:
+        raise ConfigError(f"--restart {args.restart}: this is a blow-up dump (the last good state "
+                          f"before step {attrs['failed_step']} failed), not a checkpoint; the same "
+                          f"physics would fail the same way")
     return config_for_restart(args, str(attrs.get("config", "")))
 
 

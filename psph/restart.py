@@ -110,12 +110,15 @@ def load(path: Path, comm: Comm, n_total: int) -> tuple[Snapshot, Schedule, dict
                           f"{sorted(columns)}; this case has {n_total} with {sorted(ALL_FIELDS)}")
     owned = Particles.from_arrays(**columns)
     states = [BodyState(**dict(zip(BODY_FIELDS, map(float, row)))) for row in bodies]
-    snap = Snapshot(owned, float(attrs["time"]), int(attrs["step"]), float(attrs["dt"]), states)
-    series = {k[len("series:"):]: int(v) for k, v in attrs.items() if k.startswith("series:")}
-    schedule = Schedule(run_id=str(attrs["run_id"]), frame=int(attrs["frame"]),
-                        last_frame_step=int(attrs["last_frame_step"]),
-                        wall_offset=float(attrs["wall_seconds"]),
-                        last_checkpoint_wall=float(attrs["wall_seconds"]), series_lengths=series)
+    try:
+        snap = Snapshot(owned, float(attrs["time"]), int(attrs["step"]), float(attrs["dt"]), states)
+        series = {k[len("series:"):]: int(v) for k, v in attrs.items() if k.startswith("series:")}
+        schedule = Schedule(run_id=str(attrs["run_id"]), frame=int(attrs["frame"]),
+                            last_frame_step=int(attrs["last_frame_step"]),
+                            wall_offset=float(attrs["wall_seconds"]),
+                            last_checkpoint_wall=float(attrs["wall_seconds"]), series_lengths=series)
+    except (TypeError, ValueError) as exc:
+        raise OutputError(f"checkpoint {path} is damaged: an attribute has the wrong type ({exc})") from None
     return snap, schedule, attrs
 
 

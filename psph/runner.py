@@ -237,11 +237,18 @@ def _finish_output(comm: Comm, result: Path) -> None:
     comm.barrier()
 
 
+def _load_checkpoint(path: Path, comm: Comm, n_total: int):
+    try:
+        return restart_io.load(path, comm, n_total)
+    except OutputError as exc:  # a damaged or foreign checkpoint: bad input (exit 2)
+        raise ConfigError(f"--restart: {exc}") from None
+
+
 def resume_state(path: Path, comm: Comm, dom: StripDomain, n_total: int
                  ) -> tuple[RunState, Schedule]:
     """The run state of a checkpoint, its particles handed to their owners
     on this decomposition."""
-    snap, schedule, _ = comm.agree(lambda: restart_io.load(path, comm, n_total))
+    snap, schedule, _ = comm.agree(lambda: _load_checkpoint(path, comm, n_total))
     owned = dom.adopt(snap.owned)
     return RunState(owned=owned, t=snap.t, step=snap.step, dt=snap.dt, bodies=snap.bodies), schedule
 

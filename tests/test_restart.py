@@ -123,6 +123,33 @@ def test_damaged_checkpoint_is_one_clean_error(tmp_path, damage, message):
     assert message in res.stderr and res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
 
 
+def _shorten_rho(f):
+    rho = f["particles/rho"][:50]
+    del f["particles/rho"]
+    f["particles/rho"] = rho
+
+
+@pytest.mark.parametrize("edit, message", [
+    (_shorten_rho, "/particles/rho has shape (50,), expected"),
+    (lambda f: f["particles"].__delitem__("x"), "with fields"),
+    (lambda f: f.__delitem__("bodies"), "incomplete"),
+    (lambda f: f.attrs.__setitem__("step", "abc"), "attribute has the wrong type"),
+    (lambda f: f.attrs.__setitem__("n_total", 7), ", expected (7,)"),
+    (lambda f: f.attrs.__delitem__("run_id"), "lacks run_id"),
+    (lambda f: f.attrs.__setitem__("failed_step", 11), "is a blow-up dump"),
+])
+def test_checkpoint_with_damaged_contents_is_one_clean_error(tmp_path, edit, message):
+    """Damage inside a readable file (a short field, a missing dataset or
+    attribute) is bad input, named, before any kernel sees the particles."""
+    restart_error([], tmp_path)
+    bad = tmp_path / "base" / "checkpoints" / "step_00000010.h5"
+    with h5py.File(bad, "r+") as f:
+        edit(f)
+    res = run_psph(["--restart", str(bad), "--max-steps", "20"], timeout=120)
+    assert res.returncode == 2 and message in res.stderr, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+
+
 def test_restart_never_touches_another_runs_result_file(tmp_path):
     restart_error([], tmp_path)
     other = tmp_path / "other"

@@ -24,6 +24,7 @@ import re
 from pathlib import Path
 from typing import Any, Mapping
 
+import h5py
 import numpy as np
 
 from psph.errors import OutputError
@@ -114,24 +115,39 @@ def read_checkpoint(path: str | Path, mpi_comm: Any, lo: int, hi: int
             raise OutputError(f"{p} is not a psph checkpoint (format {FORMAT} version {FORMAT_VERSION})")
         if "particles" not in f or "bodies" not in f:
             raise OutputError(f"checkpoint {p} is incomplete (no /particles or /bodies)")
+        _check_shapes(p, f, attrs)
         columns = {name: f["particles"][name][lo:hi] for name in f["particles"]}
         bodies = f["bodies"][()]
-    except (KeyError, OSError) as exc:
+    except (KeyError, OSError, UnicodeDecodeError) as exc:
         raise OutputError(f"cannot read checkpoint {p}: {exc}") from None
     finally:
         f.close()
     return attrs, columns, bodies
 
 
+def _check_shapes(p: Path, f: Any, attrs: dict[str, Any]) -> None:
+    """Every particle field holds n_total rows and /bodies 9 columns: a
+    damaged file must not reach the kernels (they do not bound-check)."""
+    try:
+        n_total = int(attrs.get("n_total", -1))
+    except (TypeError, ValueError):
+        raise OutputError(f"checkpoint {p}: attribute n_total = {attrs['n_total']!r} is not an integer") from None
+    for name, dset in f["particles"].items():
+        if not isinstance(dset, h5py.Dataset) or dset.shape != (n_total,):
+            raise OutputError(f"checkpoint {p} is damaged: /particles/{name} has shape "
+                              f"{getattr(dset, 'shape', None)}, expected ({n_total},)")
+    if len(f["bodies"].shape) != 2 or f["bodies"].shape[1] != 9:
+        raise OutputError(f"checkpoint {p} is damaged: /bodies has shape {f['bodies'].shape}, "
+                          f"expected (n_bodies, 9)")
+
+
 def read_checkpoint_attrs(path: str | Path) -> dict[str, Any]:
     """The root attributes of a checkpoint (serial read, e.g. for the CLI)."""
-    import h5py
-
     p = Path(path)
     try:
         with h5py.File(str(p), "r") as f:
             attrs = decoded_attrs(f)
-    except OSError as exc:
+    except (OSError, UnicodeDecodeError) as exc:
         raise OutputError(f"cannot read checkpoint {p}: {exc}") from None
     if attrs.get("format") != FORMAT:
         raise OutputError(f"{p} is not a psph checkpoint")
