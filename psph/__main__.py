@@ -29,15 +29,23 @@ def _number(kind: type, name: str):
     return parse
 
 
+def _path(name: str):
+    def parse(text: str) -> Path:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"{name} expects a path, got an empty string")
+        return Path(text)
+    return parse
+
+
 def make_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m psph", description="2D SPH with PAEI density correction")
     p.add_argument("case", nargs="?", help="built-in case name or path to a TOML case file")
-    p.add_argument("--out", type=Path, help="output folder (result file DIR/result.h5); default out/CASE")
+    p.add_argument("--out", type=_path("--out"), help="output folder (result file DIR/result.h5); default out/CASE")
     p.add_argument("--end-time", type=_number(float, "--end-time"), help="simulated end time [s]")
     p.add_argument("--max-steps", type=_number(int, "--max-steps"), help="stop after N steps")
     p.add_argument("--dx", type=_number(float, "--dx"), help="particle spacing [m]")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a config value (repeatable)")
-    p.add_argument("--restart", type=Path, metavar="CHECKPOINT",
+    p.add_argument("--restart", type=_path("--restart"), metavar="CHECKPOINT",
                    help="continue the run of a checkpoint file (DIR/checkpoints/step_N.h5), on any rank count")
     p.add_argument("--list", action="store_true", help="list the built-in cases")
     p.add_argument("--show-config", action="store_true", help="print the effective config and exit")

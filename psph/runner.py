@@ -183,8 +183,17 @@ def make_output_folder(out_dir: Path) -> None:
     except OSError as exc:
         raise ConfigError(f"output folder {out_dir} (--out): cannot create it "
                           f"({exc.strerror or exc})") from None
-    if not os.access(out_dir, os.W_OK | os.X_OK):
-        raise ConfigError(f"output folder {out_dir} (--out): not writable")
+    probe = out_dir / f".psph_write_test_{os.getpid()}"
+    try:  # os.access says yes to root even where the file system says no
+        probe.touch()
+        probe.unlink()
+    except OSError as exc:
+        raise ConfigError(f"output folder {out_dir} (--out): cannot write in it "
+                          f"({exc.strerror or exc})") from None
+    if (out_dir / "result.h5").is_dir():
+        raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'result.h5'} is a folder")
+    if (out_dir / "checkpoints").exists() and not (out_dir / "checkpoints").is_dir():
+        raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'checkpoints'} is not a folder")
 
 
 def _prepare_output(out_dir: Path, fresh: bool) -> None:

@@ -95,12 +95,16 @@ def test_case_file(tmp_path):
     (["BINARY"], ["not UTF-8"]),
     (["hydrostatic", "--out", "NOTTOML"], ["bad.toml (--out)", "exists and is not a folder"]),
     (["hydrostatic", "--out", "NOTTOML/sub"], ["sub (--out)", "cannot create it"]),
+    (["hydrostatic", "--out", "RESDIR"], ["result.h5 is a folder"]),
+    (["hydrostatic", "--out", ""], ["--out expects a path", "empty"]),
 ])
 def test_cli_bad_input_one_line_exit_2(tmp_path, argv, words):
     (tmp_path / "bad.toml").write_text("this is = = not toml [\n")
     (tmp_path / "bin.toml").write_bytes(b'case = "\xff\xfe"\n')
+    (tmp_path / "res" / "result.h5").mkdir(parents=True)
     argv = [a.replace("NOTTOML", str(tmp_path / "bad.toml")) if a.startswith("NOTTOML") else
-            str(tmp_path / "bin.toml") if a == "BINARY" else a for a in argv]
+            str(tmp_path / "bin.toml") if a == "BINARY" else
+            str(tmp_path / "res") if a == "RESDIR" else a for a in argv]
     res = run_psph(argv, timeout=60)
     assert res.returncode == 2, res.stderr
     lines = res.stderr.strip().splitlines()

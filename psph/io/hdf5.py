@@ -42,7 +42,7 @@ def open_parallel(path: str | Path, mode: str, mpi_comm: Any) -> h5py.File:
     try:
         return h5py.File(str(path), mode, driver="mpio", comm=mpi_comm)
     except (OSError, BlockingIOError) as exc:
-        raise OutputError(f"cannot open result file {path} ({mode}): {exc}") from None
+        raise OutputError(f"cannot open {path} ({mode}): {exc}") from None
 
 
 class ResultWriter:
