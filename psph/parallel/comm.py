@@ -153,6 +153,11 @@ def abort_on_error(comm: Comm, prefix: str = "psph") -> Iterator[None]:
         yield
     except (PsphError, KeyboardInterrupt, SystemExit):
         raise
+    except (OSError, MemoryError) as exc:  # the machine's limits, not a bug: no traceback
+        what = ("out of memory" if isinstance(exc, MemoryError) else
+                "an operating-system error (a full disk, a quota, permissions, a lost file system?)")
+        sys.stderr.write(f"{prefix}: error on rank {comm.rank}: {what}: {type(exc).__name__}: {exc}\n")
+        comm.abort(1)
     except BaseException as exc:  # noqa: BLE001 - any failure must end the job
         sys.stderr.write(f"{prefix}: error on rank {comm.rank}: {type(exc).__name__}: {exc}\n")
         traceback.print_exc(file=sys.stderr)
