@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import reprlib
+import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -114,7 +115,9 @@ class GuardConfig:
 
     density_min: float = _spec(0.7, gt=0, le=1.0, doc="lowest allowed fluid density, in units of rho0")
     density_max: float = _spec(1.3, ge=1.0, doc="highest allowed fluid density, in units of rho0")
-    dt_min_fraction: float = _spec(0.01, ge=0, le=1.0, doc="lowest allowed dt, as a fraction of the acoustic step cfl*h/c0")
+    # dt = cfl h/(c0 + |v|) drops below cfl h/c0 as soon as anything moves: a
+    # fraction of 1 would stop every run; 0.5 is the floor at |v| = c0
+    dt_min_fraction: float = _spec(0.01, ge=0, le=0.5, doc="lowest allowed dt, as a fraction of the acoustic step cfl*h/c0")
     keep_last_good: bool = _spec(True, doc="keep the previous step's state (by reference) to write on a blow-up")
 
 
@@ -297,6 +300,40 @@ def _check_consistency(cfg: Config) -> None:
     if not 0 < m < math.inf:
         raise ConfigError(f"the particle mass fluid.rho0*dx^2 = {m:g} (fluid.rho0 = {cfg.fluid.rho0:g}, "
                           f"numerics.dx = {dx:g}) must be positive and finite")
+    _check_scales(cfg)
+    _check_time_step_limits(cfg)
+
+
+def _check_scales(cfg: Config) -> None:
+    """The kernels form h^4 (the Wendland gradient's 1/h^4) and rho^2 (the
+    pressure terms p/rho^2): both must be normal double-precision numbers,
+    or a division by zero (or an overflow) ends the run mid-step."""
+    tiny = sys.float_info.min
+    h, rho0 = cfg.h, cfg.fluid.rho0  # products, not **: a float power raises on overflow
+    for name, value, source in (("h^4", h * h * h * h, f"numerics.dx = {cfg.numerics.dx:g}"),
+                                ("rho0^2", rho0 * rho0, f"fluid.rho0 = {rho0:g}")):
+        if not tiny < value < math.inf:
+            raise ConfigError(f"{source} gives {name} = {value:g}, not representable in double "
+                              f"precision; give lengths in m and densities in kg/m3")
+
+
+def _check_time_step_limits(cfg: Config) -> None:
+    """Inputs that the blow-up guard would only report as a collapsed time
+    step at step 1.  c0 below sqrt(g H), the speed of the surface flow
+    itself (a dam break's front runs at up to 2 sqrt(g H)), makes the flow
+    supersonic; WCSPH wants c0 >= 10 |v|max (Monaghan 1994).  The viscous
+    limit cfl h^2/nu (integrate.time_step) below the guard's floor
+    guard.dt_min_fraction cfl h/c0 would stop every run at once."""
+    surface = math.sqrt(cfg.fluid.gravity * cfg.tank.water_depth)
+    if cfg.c0 < surface:
+        raise ConfigError(f"c0 = {cfg.c0:g} m/s (fluid.c0, fluid.c0_factor) is below sqrt(g H) = "
+                          f"{surface:g} m/s, the speed of the free-surface flow itself; weakly "
+                          f"compressible SPH needs about 10 sqrt(g H)")
+    nu, floor = cfg.fluid.nu, cfg.guard.dt_min_fraction * cfg.h / cfg.c0
+    if nu > 0 and cfg.h * cfg.h / nu < floor:
+        raise ConfigError(f"fluid.nu = {nu:g} m2/s: the viscous time-step limit cfl h^2/nu is below "
+                          f"the guard's floor guard.dt_min_fraction cfl h/c0 (h^2/nu = {cfg.h * cfg.h / nu:.3g} s, "
+                          f"guard.dt_min_fraction h/c0 = {floor:.3g} s)")
 
 
 def _check_wall_layers(n: NumericsConfig) -> None:

@@ -59,6 +59,13 @@ def test_bare_string_override():
     ({"guard": {"density_min": 1.2}}, ["guard.density_min", "must be <= 1.0"]),
     ({"output": {"checkpoint_keep": 0}}, ["output.checkpoint_keep", "must be >= 1"]),
     ({"output": {"checkpoint_seconds": -5}}, ["output.checkpoint_seconds", "must be >= 0"]),
+    ({"fluid": {"rho0": 1e-160}}, ["fluid.rho0 = 1e-160", "rho0^2", "double precision"]),
+    ({"tank": {"width": 1e-90, "height": 1e-90, "water_width": 1e-90, "water_depth": 1e-90},
+      "numerics": {"dx": 2e-91}}, ["numerics.dx = 2e-91", "h^4"]),
+    ({"fluid": {"c0": 0.5}}, ["c0 = 0.5 m/s", "below sqrt(g H)"]),  # dam break: sqrt(g 2a) = 1.69 m/s
+    ({"fluid": {"c0_factor": 0.9}}, ["fluid.c0_factor", "below sqrt(g H)"]),
+    ({"fluid": {"nu": 1e6}}, ["fluid.nu = 1e+06", "viscous time-step limit", "guard.dt_min_fraction"]),
+    ({"guard": {"dt_min_fraction": 1.0}}, ["guard.dt_min_fraction", "must be <= 0.5"]),
     # h = 1.5 dx: the support 2h = 3 dx needs 3 layers (and h = 1.6 dx, 3.2 dx, 4)
     ({"numerics": {"wall_layers": 2}}, ["numerics.wall_layers = 2", "at least 3 layers"]),
     ({"numerics": {"wall_layers": 3, "h_factor": 1.6}}, ["numerics.wall_layers = 3", "at least 4"]),
