@@ -4,7 +4,9 @@ SIGTERM, SIGINT and SIGUSR1 only set a flag; the time loop polls it after
 every step (agreeing over all ranks, so every rank stops after the same
 step), writes a checkpoint and the output, and ends with exit code 4.  A
 second signal before that takes the signal's usual action (Ctrl-C twice
-aborts at once).
+aborts at once), unless it is the same signal within DUPLICATE_SECONDS of
+the first: one request often arrives twice, e.g. ``timeout`` signals both
+mpirun and its process group (so each rank gets it directly and forwarded).
 
 Open MPI's mpirun forwards SIGTERM and SIGINT to the ranks and sends SIGKILL
 about one second later (the MCA parameter odls_base_sigkill_timeout, e.g.
@@ -18,9 +20,11 @@ from __future__ import annotations
 import os
 import signal
 import threading
+import time
 from types import FrameType
 
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR1)
+DUPLICATE_SECONDS = 0.25  # forwarded copies arrive within milliseconds; a person is slower
 
 
 class StopRequest:
@@ -32,6 +36,7 @@ class StopRequest:
 
     def __init__(self) -> None:
         self.signal_name: str | None = None
+        self._first: tuple[int, float] | None = None  # (signal, monotonic time)
         self._previous: dict[int, object] = {}
         self._depth = 0
 
@@ -40,9 +45,13 @@ class StopRequest:
         return self.signal_name is not None
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
-        if self.signal_name is None:
+        now = time.monotonic()
+        if self._first is None:
             self.signal_name = signal.Signals(signum).name
+            self._first = (signum, now)
             return
+        if self._first[0] == signum and now - self._first[1] < DUPLICATE_SECONDS:
+            return  # the same request delivered twice
         # a second signal while the stop is pending: give up waiting (e.g.
         # a job stuck in set-up) and take the signal's usual action
         self._restore()

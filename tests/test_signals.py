@@ -114,3 +114,28 @@ def test_sigkill_mid_checkpoint_leaves_the_previous_one_usable(tmp_path):
     res = run_psph(["--restart", str(latest), "--quiet"], ranks=2, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     assert_same_results(tmp_path / "ref" / "result.h5", out / "result.h5")
+
+
+DUPLICATE = r"""
+import os, signal, time
+from psph.stop import DUPLICATE_SECONDS, StopRequest
+with StopRequest() as stop:
+    os.kill(os.getpid(), signal.SIGUSR1)
+    os.kill(os.getpid(), signal.SIGUSR1)  # the same request delivered twice
+    time.sleep(0.01)
+    print("stop requested by", stop.signal_name, flush=True)
+    time.sleep(2 * DUPLICATE_SECONDS)
+    os.kill(os.getpid(), signal.SIGUSR1)  # a second request: the signal's usual action
+    time.sleep(5)
+print("NOT REACHED", flush=True)
+"""
+
+
+def test_a_signal_delivered_twice_is_one_stop_request():
+    """`timeout -s USR1 ... mpirun` reaches each rank twice (directly, as one
+    of mpirun's process group, and forwarded by mpirun) within milliseconds:
+    one request; the same signal again later still takes its usual action."""
+    res = subprocess.run([sys.executable, "-c", DUPLICATE], capture_output=True, text=True,
+                         timeout=60, cwd=str(ROOT))
+    assert "stop requested by SIGUSR1" in res.stdout, res.stderr
+    assert "NOT REACHED" not in res.stdout and res.returncode == -signal.SIGUSR1
