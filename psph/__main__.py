@@ -14,6 +14,12 @@ from psph.stop import StopRequest
 
 
 class _Parser(argparse.ArgumentParser):
+    show_help = True  # False on ranks other than 0: --help is printed once
+
+    def print_help(self, file=None) -> None:
+        if self.show_help:
+            super().print_help(file)
+
     def error(self, message: str) -> None:  # one line, exit code 2 (bad input)
         from psph.config import printable  # the message may quote arguments with newlines
 
@@ -37,8 +43,9 @@ def _path(name: str):
     return parse
 
 
-def make_parser() -> argparse.ArgumentParser:
+def make_parser(show_help: bool = True) -> argparse.ArgumentParser:
     p = _Parser(prog="python -m psph", description="2D SPH with PAEI density correction")
+    p.show_help = show_help
     p.add_argument("case", nargs="?", help="built-in case name or path to a TOML case file")
     p.add_argument("--out", type=_path("--out"), help="output folder (result file DIR/result.h5); default out/CASE")
     p.add_argument("--end-time", type=_number(float, "--end-time"), help="simulated end time [s]")
@@ -60,7 +67,7 @@ def _run(argv: list[str] | None, comm, stop) -> int:
     from psph.parallel.comm import abort_on_error
     from psph.runner import run_case
 
-    args = make_parser().parse_args(argv)
+    args = make_parser(show_help=comm.rank == 0).parse_args(argv)
     say = print if comm.rank == 0 else (lambda *a, **k: None)
     if args.list:
         for name, mod in cases.registry().items():
@@ -116,10 +123,10 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
     from psph.parallel.comm import Comm
 
-    comm = Comm()
     # from here to the exit a stop signal only sets a flag: the time loop
     # checkpoints and stops; before or after the loop the run just ends
     with StopRequest() as stop:
+        comm = Comm()  # MPI_Init takes a moment: a signal during it is a stop request too
         try:
             return _run(argv, comm, stop)
         except PsphError as exc:
@@ -133,4 +140,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:  # Ctrl-C while Python was still importing, before the handlers
+        sys.stderr.write("psph: interrupted during start-up\n")
+        sys.exit(130)

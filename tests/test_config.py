@@ -127,3 +127,8 @@ def test_cli_show_config_and_list():
     assert tomllib.loads(res.stdout)["density"]["every"] == 3
     res = run_psph(["--list"], timeout=60)
     assert res.returncode == 0 and "hydrostatic" in res.stdout and "dam_break" in res.stdout
+
+
+def test_help_is_printed_once_under_mpirun():
+    res = run_psph(["--help"], ranks=2, timeout=60)
+    assert res.returncode == 0 and res.stdout.count("usage: python -m psph") == 1, res.stdout
