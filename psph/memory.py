@@ -15,6 +15,9 @@ the case builder's temporary full particle set, instead of returning it.
 from __future__ import annotations
 
 import ctypes
+import os
+
+from psph.errors import ConfigError
 
 M_TRIM_THRESHOLD = -1  # glibc <malloc.h>
 M_MMAP_THRESHOLD = -3
@@ -33,3 +36,43 @@ def keep_freed_heap() -> bool:
     mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
     return bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD_MAX)) and \
         bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD))
+
+
+# Peak resident memory of a run, measured with /usr/bin/time on the dam
+# break (10 steps, 2026-12-15): one rank 431 MB at 372,825 particles and
+# 913 MB at 1,109,618 (0.655 kB per particle, 187 MB of interpreter, numba
+# and MPI); two ranks at 1,109,618: 593 and 553 MB, i.e. about 40 B per
+# particle of the whole set each rank builds before the distribution.
+# Rounded up: 0.7 kB per owned particle, 48 B per particle per rank, 200 MiB
+# per rank.
+BYTES_PER_OWNED = 700
+BYTES_PER_BUILT = 48
+BYTES_PER_RANK = 200 * 1024 * 1024
+
+
+def node_memory_estimate(n_particles: int, n_ranks: int, ranks_on_node: int) -> float:
+    """Bytes the ranks on one node are expected to need at their peak
+    (particles spread evenly over the ranks)."""
+    owned = n_particles * ranks_on_node / n_ranks
+    return ranks_on_node * (BYTES_PER_RANK + BYTES_PER_BUILT * n_particles) + BYTES_PER_OWNED * owned
+
+
+def physical_memory() -> int | None:
+    """This node's RAM in bytes (None where the system does not say)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_memory(n_particles: int, n_ranks: int, ranks_on_node: int,
+                 available: int | None = None) -> None:
+    """ConfigError when the run would not fit in this node's RAM: the
+    kernel's out-of-memory killer would otherwise end it without a word."""
+    available = physical_memory() if available is None else available
+    need = node_memory_estimate(n_particles, n_ranks, ranks_on_node)
+    if available is not None and need > available:
+        gib = 1024.0 ** 3
+        raise ConfigError(f"{n_particles} particles on {ranks_on_node} rank(s) of this node need "
+                          f"about {need / gib:.1f} GiB, more than its {available / gib:.1f} GiB of "
+                          f"RAM; use a coarser numerics.dx or more nodes")

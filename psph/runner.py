@@ -24,7 +24,7 @@ from psph.errors import (BlowUpError, ConfigError, MigrationError, OutputError, 
 from psph.io.checkpoint import checkpoint_step, list_checkpoints
 from psph.io.hdf5 import ResultWriter, first_segment
 from psph.io.xdmf import write_xdmf
-from psph.memory import keep_freed_heap
+from psph.memory import check_memory, keep_freed_heap
 from psph.parallel.comm import Comm
 from psph.parallel.domain import StripDomain
 from psph.parallel.halo import redistribute_by_gid
@@ -208,6 +208,8 @@ def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path
     comm.agree(lambda: _prepare_output(out_dir, fresh=restart is None) if comm.rank == 0 else None)
     setup, dom, prm = set_up(cfg, comm)
     n_total = setup.particles.n
+    on_node = comm.ranks_on_this_node()
+    comm.agree(lambda: check_memory(n_total, comm.size, on_node))
     compile_s = warm_up(comm)
     result = out_dir / "result.h5"
     if restart is None:

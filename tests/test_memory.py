@@ -39,3 +39,27 @@ def test_kept_heap_reuses_freed_arrays():
     # faults in most of its pages again (asserted below, so the test can tell)
     assert float(kept) < 0.02 * PAGES_PER_ROUND, kept
     assert float(faults_per_round("default")) > 0.5 * PAGES_PER_ROUND
+
+
+def test_memory_estimate_bounds_a_real_run(tmp_path):
+    """The estimate behind the out-of-memory refusal is an upper bound of the
+    peak resident memory of an actual run (dam break, a/80: 92k particles)."""
+    import resource
+
+    from conftest import run_psph
+    from psph.memory import node_memory_estimate
+    res = run_psph(["dam_break", "--dx", "0.00073", "--max-steps", "5", "--out", str(tmp_path)],
+                   timeout=300)
+    assert res.returncode == 0, res.stderr
+    n = int(res.stdout.split(" particles, ")[0].rsplit(" ", 1)[-1])
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024  # kB on Linux
+    assert n > 90000 and peak <= node_memory_estimate(n, 1, 1)
+
+
+def test_a_run_too_big_for_the_node_is_refused():
+    from psph.errors import ConfigError
+    from psph.memory import check_memory, node_memory_estimate
+    need = node_memory_estimate(10 ** 7, 2, 2)
+    check_memory(10 ** 7, 2, 2, available=int(need) + 1)
+    with pytest.raises(ConfigError, match=r"10000000 particles on 2 rank\(s\) of this node need about"):
+        check_memory(10 ** 7, 2, 2, available=int(need) - 1)

@@ -99,6 +99,14 @@ class Comm:
     def bcast(self, obj: T, root: int = 0) -> T:
         return self.mpi.bcast(obj, root=root)
 
+    def ranks_on_this_node(self) -> int:
+        """How many ranks share this rank's node (its shared memory)."""
+        node = self.mpi.Split_type(MPI.COMM_TYPE_SHARED)
+        try:
+            return node.Get_size()
+        finally:
+            node.Free()
+
     def barrier(self) -> None:
         self.mpi.Barrier()
 
