@@ -7,29 +7,43 @@ from psph.io.hdf5 import read_series
 from physics_runs import case_config, run
 
 
-def test_fixed_body_carries_its_displaced_weight(tmp_path):
+@pytest.mark.parametrize("offset", [0.0, 0.08])
+def test_fixed_body_carries_its_displaced_weight(tmp_path, offset):
     """Archimedes: held in still water, the vertical fluid force is
-    rho0 g A_submerged (A = 0.8 x 0.2 m^2) and, the body being symmetric
-    about its centre, the torque about it vanishes."""
-    cfg = case_config("floating_body", body={"fixed": True, "cg_offset": 0.0},
+    rho0 g A_submerged (A = 0.8 x 0.2 m^2), the horizontal one vanishes, and
+    (the body and the water being symmetric about the body's centre) the
+    torque about a CG shifted by e from the centre is -e F_y: buoyancy acts
+    at the centre of buoyancy, e to the left of G."""
+    cfg = case_config("floating_body", body={"fixed": True, "cg_offset": offset},
                       run={"end_time": 1.0})
     b = read_series(run(cfg, tmp_path), "body")
     exact = cfg.fluid.rho0 * cfg.fluid.gravity * cfg.body.width * (cfg.tank.water_depth - (cfg.body.y_centre - cfg.body.height / 2))
     settled = b["time"] >= 0.25  # after the first acoustic transients
     fy = b["force"][settled, 1].mean()
     print(f"F_y / (rho0 g A) - 1 = {fy / exact - 1:+.5f}, mean torque {b['torque'][settled].mean():.2e} N")
+    # 1%: a sixth of dx/(2 draft) = 6%, the error a half-spacing misplaced
+    # hull would make (measured at L/40: 0.13%, README)
     assert fy == pytest.approx(exact, rel=0.01)
-    # torque relative to the lever of the load: |T| << F_y * width
-    assert np.max(np.abs(b["torque"])) < 1e-6 * exact * cfg.body.width
+    # the symmetric parts cancel to round-off (1e-9 of the load's moment)
+    lever = exact * cfg.body.width
+    assert np.max(np.abs(b["force"][:, 0])) < 1e-9 * exact
+    assert np.max(np.abs(b["torque"] + offset * b["force"][:, 1])) < 1e-9 * lever
     assert np.all(b["cg"] == b["cg"][0]) and np.all(b["theta"] == 0.0)
 
 
 def test_body_without_offset_stays_upright(tmp_path):
+    """Body, tank and water are mirror-symmetric about the body's centre
+    line, so only the summation order can turn or shift the body: round-off
+    (1e-16 per operation over some 10^4 steps; measured 3e-14 rad).  Were
+    the restoring moment's sign wrong, upright would be unstable and that
+    round-off would grow (by e^10 over 2 s at sqrt(rho0 g A GM / I) = 5/s).
+    The heave stays a fraction of dx = 0.025 m: the body starts at its exact
+    draft (0.16 rho0 L^2 = rho0 x 0.8 x 0.2), only the lattice settles."""
     cfg = case_config("floating_body", body={"cg_offset": 0.0}, run={"end_time": 2.0})
     b = read_series(run(cfg, tmp_path), "body")
-    assert np.max(np.abs(np.degrees(b["theta"]))) < 0.5
-    assert np.max(np.abs(b["cg"][:, 1] - b["cg"][0, 1])) < 0.005  # L = 1 m
-    assert np.max(np.abs(b["cg"][:, 0] - b["cg"][0, 0])) < 0.005
+    assert np.max(np.abs(b["theta"])) < 1e-10
+    assert np.max(np.abs(b["cg"][:, 0] - b["cg"][0, 0])) < 1e-12
+    assert np.max(np.abs(b["cg"][:, 1] - b["cg"][0, 1])) < 0.2 * cfg.numerics.dx
 
 
 def test_seed_case_reaches_the_exact_equilibrium(tmp_path):
