@@ -6,7 +6,7 @@ import pytest
 
 from psph import cases
 from psph.cli_config import config_from_args
-from psph.config import build_config, merge, parse_override, to_toml
+from psph.config import NumericsConfig, build_config, merge, parse_override, to_toml
 from psph.errors import ConfigError
 from psph.__main__ import make_parser
 
@@ -34,6 +34,22 @@ def test_walls_as_deep_as_the_kernel_support_are_accepted():
     for layers in (0, 3, 5):
         build_config(raw(numerics={"wall_layers": layers}), cases.names())
     build_config(raw(numerics={"wall_layers": 4, "h_factor": 1.6}), cases.names())
+
+
+def test_later_layers_win(tmp_path):
+    """The same key in every layer: the dedicated option beats --set, which
+    beats the case file, which beats the case's defaults, which beat the
+    built-in default; removing the winner each time exposes the next."""
+    f = tmp_path / "case.toml"
+    f.write_text('case = "dam_break"\n[numerics]\ndx = 0.01\n[run]\nend_time = 0.3\n')
+    assert cfg_of(str(f), "--set", "numerics.dx=0.008", "--dx", "0.006").numerics.dx == 0.006
+    assert cfg_of(str(f), "--set", "numerics.dx=0.008").numerics.dx == 0.008
+    assert cfg_of(str(f)).numerics.dx == 0.01
+    assert cfg_of("dam_break").numerics.dx == pytest.approx(0.146 / 40)  # the case's default
+    assert cfg_of("dam_break").numerics.cfl == NumericsConfig().cfl  # no case sets it: built-in
+    assert cfg_of(str(f), "--set", "run.end_time=0.2", "--end-time", "0.1").run.end_time == 0.1
+    assert cfg_of(str(f), "--set", "run.end_time=0.2").run.end_time == 0.2
+    assert cfg_of(str(f)).run.end_time == 0.3
 
 
 def test_bare_string_override():
