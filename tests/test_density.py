@@ -7,6 +7,7 @@ from psph.parallel.comm import Comm
 from psph.parallel.domain import HALO_COLUMNS, StripDomain
 from psph.particles import Particles
 from psph.physics.density import paei_density, paei_weights, shepard_density
+from psph.physics.kernels import CUBIC_SPLINE, WENDLAND_C2, kernel_w_array
 from psph.physics.neighbours import Lattice
 
 DX = 0.01
@@ -120,6 +121,47 @@ def test_shepard_reproduces_uniform_density():
                     view.ny, view.ncols, view.o0, view.o1, H, 0, out)
     fluid = owned.kind == 0
     assert np.max(np.abs(out[fluid] - 998.0)) <= 8 * np.spacing(998.0)
+
+
+def shepard_reference(view, i, h, kernel):
+    """Shepard re-initialisation at view particle i from every particle of
+    the view (no cell lists): rho_i = sum_k m_k W_ik / sum_k (m_k/rho_k) W_ik
+    over the fluid particles k within the support 2h, i included
+    (psph.physics.density docstring; Colagrossi & Landrini 2003, eq. 22)."""
+    r = np.hypot(view.x - view.x[i], view.y - view.y[i])
+    near = (view.kind == 0) & (r < 2 * h)
+    w = kernel_w_array(r[near], h, kernel)
+    return np.sum(view.m[near] * w) / np.sum(view.m[near] / view.rho[near] * w)
+
+
+@pytest.mark.parametrize("kernel", [WENDLAND_C2, CUBIC_SPLINE])
+def test_shepard_matches_brute_force_on_a_non_uniform_field(kernel):
+    """Jittered positions, a density with a gradient plus 1 % noise and
+    masses varying by +-20 %, next to walls (which must not take part) and a
+    free surface: every fluid particle's Shepard density equals the
+    all-particles reference.  Tolerance: both are ratios of sums of ~30
+    positive terms, taken in different orders; each sum is then accurate to
+    ~30 eps relative, so 1e-13 relative is a round-off bound (a lost or
+    extra neighbour, or the other kernel, changes the result by ~1e-4..1e-3
+    relative: the field varies by ~1 % over the support)."""
+    rng = np.random.default_rng(21)
+    parts = lattice_block(jitter=0.3, seed=21)
+    owned, view = view_of(parts, 2 * H)
+    view.rho[:] = 1000.0 * (1 + 0.02 * view.y / (20 * DX) + rng.uniform(-0.01, 0.01, view.n))
+    view.rho[view.kind != 0] = 1100.0  # walls far off the fluid's density: using them shows
+    view.m[:] = 1000.0 * DX * DX * (1 + rng.uniform(-0.2, 0.2, view.n))
+    out = np.empty(view.o1 - view.o0)
+    shepard_density(view.x, view.y, view.rho, view.m, view.kind, view.cell, view.cell_start,
+                    view.ny, view.ncols, view.o0, view.o1, H, kernel, out)
+    fluid = np.nonzero(view.kind[view.o0:view.o1] == 0)[0] + view.o0
+    wall = np.nonzero(view.kind[view.o0:view.o1] != 0)[0] + view.o0
+    assert fluid.size > 500 and wall.size > 100
+    ref = np.array([shepard_reference(view, i, H, kernel) for i in fluid])
+    np.testing.assert_allclose(out[fluid - view.o0], ref, rtol=1e-13, atol=0)
+    # a boundary particle keeps its density
+    assert np.array_equal(out[wall - view.o0], view.rho[wall])
+    # the field is not uniform, so the filter actually changed it (else the test is void)
+    assert np.max(np.abs(ref / view.rho[fluid] - 1)) > 1e-3
 
 
 def paei_reference(view, i, a, boundary):
