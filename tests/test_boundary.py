@@ -93,3 +93,45 @@ def test_wall_above_the_surface_takes_tension_only_if_allowed(allow_tension):
         assert np.all(rho[above] < RHO0)
     else:
         assert np.all(p[above] == 0.0) and np.all(rho[above] == RHO0)
+
+
+@pytest.mark.parametrize("acc", [(3.0, 2.0), (-4.0, -5.0)])
+def test_accelerating_wall_pressure_is_the_hydrostatic_field_of_its_frame(acc):
+    """A wall moving with uniform acceleration a: in its frame the fluid at
+    rest feels g - a, so the exact pressure is linear with gradient
+    rho0 (g - a), p(x) = rho0 (g - a) . (x - x_s) (x_s on the tilted free
+    surface p = 0).  Eq. 27 of Adami et al. (2012), as in
+    psph.physics.boundary, p_w = [sum_f p_f W_wf + (g - a_w) . sum_f rho_f
+    (x_w - x_f) W_wf] / sum_f W_wf, then gives p_w = p(x_w) exactly for any
+    weights when rho_f = rho0 (p_f + rho0 (g - a) . (x_w - x_f) = p(x_w) term
+    by term).  With tension allowed every wet wall must match; without, the
+    positive ones match and the negative ones are 0 with rho0.
+
+    Tolerance: p_w is a weighted mean of ~30 terms of size at most P =
+    max |p| over the support, each rounded to ~eps P, so 64 eps P bounds the
+    round-off.  A wrong sign of a_w (g + a), a missing a_w or a wrong wall
+    index each change p_w by ~2 rho0 |a| h ~ 1e2 Pa."""
+    view, h = _still_water_view()
+    wet, dry = _wet_walls(view, h)
+    ax, ay = acc
+    gex, gey = 0.0 - ax, -G - ay  # g - a, with g = (0, -G)
+    xs, ys = 0.08, DEPTH
+    fluid = view.kind == FLUID
+    view.p[fluid] = RHO0 * (gex * (view.x[fluid] - xs) + gey * (view.y[fluid] - ys))
+    exact = RHO0 * (gex * (view.x[wet] - xs) + gey * (view.y[wet] - ys))
+    assert np.any(exact > 0) and np.any(exact < 0)
+    scale = np.max(np.abs(view.p[fluid])) + RHO0 * np.hypot(gex, gey) * 2 * h
+    tol = 64 * np.finfo(float).eps * scale
+    awx = np.full(view.o1 - view.o0, ax)
+    awy = np.full(view.o1 - view.o0, ay)
+    for allow in (True, False):
+        rho, p = view.rho.copy(), view.p.copy()
+        extrapolate_boundary(view.x, view.y, rho, p, view.kind, view.cell, view.cell_start,
+                             view.ny, view.ncols, view.o0, view.o1, h, 0, 0.0, -G, awx, awy,
+                             RHO0, B, 7.0, allow)
+        expect = exact if allow else np.maximum(exact, 0.0)
+        print(f"a = {acc}, tension {allow}: max error {np.max(np.abs(p[wet] - expect)):.2e} Pa, "
+              f"tolerance {tol:.2e} Pa")
+        np.testing.assert_allclose(p[wet], expect, rtol=0, atol=tol)
+        np.testing.assert_array_equal(rho[wet], [eos_density(v, RHO0, B, 7.0) for v in p[wet]])
+        assert np.all(p[dry] == 0.0) and np.all(rho[dry] == RHO0)
