@@ -2,7 +2,8 @@
 non-zero exit and the message printed by the failing rank (no hang)."""
 import subprocess
 import sys
-import time
+
+import pytest
 
 from conftest import ROOT, mpi_env
 
@@ -19,16 +20,30 @@ print("NOT REACHED", flush=True)
 """
 
 
+# Without the abort, rank 0 waits in the barrier for ever: the timeout is
+# what detects that hang (the job's duration is not asserted; timing belongs
+# to the benchmarks).  The job takes ~1 s (the 0.5 s sleep, the start of two
+# interpreters and the import of mpi4py); 60 s leaves ample room for a
+# loaded, shared machine and still ends a hang.
+NO_HANG_TIMEOUT = 60
+
+
+def stderr_of(exc: subprocess.TimeoutExpired) -> str:
+    """What the job wrote to stderr before it was killed (bytes, or None)."""
+    return (exc.stderr or b"").decode(errors="replace")[-3000:]
+
+
 def test_exception_on_one_rank_ends_the_job():
-    t0 = time.monotonic()
-    res = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-c", SCRIPT],
-                         capture_output=True, text=True, timeout=60, env=mpi_env(), cwd=str(ROOT))
-    elapsed = time.monotonic() - t0
+    try:
+        res = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-c", SCRIPT],
+                             capture_output=True, text=True, timeout=NO_HANG_TIMEOUT, env=mpi_env(),
+                             cwd=str(ROOT))
+    except subprocess.TimeoutExpired as exc:
+        pytest.fail(f"the job hung: still running after {exc.timeout} s\n{stderr_of(exc)}")
     assert res.returncode != 0
     assert "NOT REACHED" not in res.stdout
     assert res.stderr.count("injected fault on rank 1") >= 1
     assert "error on rank 1: ZeroDivisionError" in res.stderr
-    assert elapsed < 30, elapsed
 
 
 def test_bad_input_under_mpirun_is_one_clean_error():
