@@ -1,10 +1,9 @@
 """The blow-up guard: each cause, injected on rank 1 only, stops both ranks
-within seconds with exit code 3 and the cause, step, gid and position named
+(no hang: the subprocess timeout) with exit code 3 and the cause, step, gid and position named
 once; the last good state is written and equals the uninjected run's state
 at that step."""
 import subprocess
 import sys
-import time
 
 import h5py
 import numpy as np
@@ -21,18 +20,34 @@ CAUSES = {"nan": "a non-finite (NaN or inf) field",
           "dt": "the time step collapsed"}
 
 
+# A guard that stopped only rank 1 would leave rank 0 waiting in the next
+# collective for ever: the timeout is what detects that hang (the run's
+# duration is not asserted; timing belongs to the benchmarks).  A run takes
+# ~3 s with numba's cache warm and ~15 s cold (the warm-up compiles every
+# kernel); 120 s leaves room for a loaded, shared machine and still ends a
+# hang.
+NO_HANG_TIMEOUT = 120
+
+
+def stderr_of(exc: subprocess.TimeoutExpired) -> str:
+    """What the job wrote to stderr before it was killed (bytes, or None)."""
+    return (exc.stderr or b"").decode(errors="replace")[-3000:]
+
+
 def inject(cause, out):
     cmd = ["mpirun", "-n", "2", "--oversubscribe", sys.executable,
            str(ROOT / "tests" / "inject_blowup.py"), cause, str(STEP),
            "dam_break", "--max-steps", "60", "--out", str(out), "--quiet"]
-    t0 = time.monotonic()
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=mpi_env(), cwd=str(ROOT))
-    return res, time.monotonic() - t0
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=NO_HANG_TIMEOUT,
+                              env=mpi_env(), cwd=str(ROOT))
+    except subprocess.TimeoutExpired as exc:
+        pytest.fail(f"{cause}: the job hung, still running after {exc.timeout} s\n{stderr_of(exc)}")
 
 
 @pytest.mark.parametrize("cause", sorted(CAUSES))
 def test_injected_blowup_stops_both_ranks(tmp_path, cause):
-    res, elapsed = inject(cause, tmp_path / cause)
+    res = inject(cause, tmp_path / cause)
     assert res.returncode == 3, res.stderr[-3000:]
     assert res.stderr.count(CAUSES[cause]) == 1, res.stderr
     assert res.stderr.count(f"blow-up in step {STEP}:") == 1, res.stderr
@@ -40,13 +55,12 @@ def test_injected_blowup_stops_both_ranks(tmp_path, cause):
     if cause == "dt":  # the injected particle is the one that set the step
         assert "fastest: particle gid" in res.stderr and "|v| = 1.000e+05 m/s" in res.stderr
     assert "Traceback" not in res.stderr
-    assert elapsed < 60, elapsed
     with h5py.File(tmp_path / cause / "result.h5", "r") as f:  # closed cleanly
         assert "000000" in f["frames"]
 
 
 def test_last_good_state_is_the_state_before_the_failing_step(tmp_path):
-    res, _ = inject("nan", tmp_path / "bad")
+    res = inject("nan", tmp_path / "bad")
     assert res.returncode == 3
     ok = run_psph(["dam_break", "--max-steps", str(STEP - 1), "--out", str(tmp_path / "good"),
                    "--set", f"output.checkpoint_every={STEP - 1}", "--quiet"])
