@@ -8,6 +8,8 @@ from physics_runs import case_config, run
 
 from hydrostatic import pressure_errors  # postproc/hydrostatic.py
 
+MEAN_PRESSURE_ERROR = 0.02  # of rho0 g H: the issue's acceptance criterion
+
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
@@ -20,7 +22,9 @@ def test_pressure_matches_hydrostatic(result):
     cfg, path = result
     err = pressure_errors(path)  # relative to rho0 g H, last frame
     assert err["time"] >= 2.0
-    assert err["mean_abs"] <= 0.02, err
+    # the issue's acceptance criterion: "the mean absolute pressure error
+    # against rho0 g (H - y) over the fluid is at most 2% of rho0 g H"
+    assert err["mean_abs"] <= MEAN_PRESSURE_ERROR, err
 
 
 def test_free_surface_and_walls(result):
@@ -36,7 +40,24 @@ def test_free_surface_and_walls(result):
         assert x.min() > 0 and x.max() < t.width and y.min() > 0, f["time"]
 
 
-def test_mass_is_conserved(result):
+def test_mass_is_conserved_and_the_volume_stays_that_of_still_water(result):
+    """Masses are fixed, so the total mass must be constant to the last bit
+    (a dropped or duplicated particle would change it).  The volume sum
+    V = sum m/rho can drift: it measures the mean density error.
+
+    The exact answer is the initial state itself: at rest, with the
+    hydrostatic densities rho_h(y) of the Tait EOS, masses rho_h dx^2, so
+    V(0) = N dx^2 = W H (the water's area).  Then V(t)/V(0) - 1 =
+    mean_i(rho_i(0)/rho_i(t)) - 1, whose size is at most the mean |drho/rho|
+    of the particles.  Through the EOS, drho/rho = dp/(gamma (B + p)) <=
+    dp/(gamma B), and gamma B = rho0 c0^2 = 100 rho0 g H (c0 = 10 sqrt(g H)),
+    so the acceptance criterion's mean pressure error of 2% of rho0 g H is
+    a mean density error of 0.02 rho0 g H/(gamma B) = 2e-4.  A larger volume
+    drift at any step means the mean density (so pressure) has left the
+    still-water state by more than the criterion allows: the continuity
+    sum, a density correction or the walls do not keep still water still.
+    (Measured: at most 1.8e-4, in the start-up transient at t = 0.06 s; it
+    oscillates with the tank's acoustic modes.)"""
     cfg, path = result
     d = read_series(path, "diagnostics")
     frames = read_frames(path)
@@ -44,3 +65,12 @@ def test_mass_is_conserved(result):
     assert len(set(n_fluid)) == 1
     np.testing.assert_array_equal(d["mass"], np.full_like(d["mass"], d["mass"][0]))
     assert d["mass"][0] == pytest.approx(np.sum(frames[0]["m"][frames[0]["kind"] == 0]), rel=1e-15)
+
+    t, f = cfg.tank, cfg.fluid
+    # N dx^2 = W H up to the round-off of m/rho and the sum
+    assert d["volume"][0] == pytest.approx(t.water_width * t.water_depth, rel=1e-12)
+    bound = MEAN_PRESSURE_ERROR * f.rho0 * f.gravity * t.water_depth / (f.gamma * cfg.tait_b)
+    drift = np.abs(d["volume"] / d["volume"][0] - 1)
+    print(f"volume drift: max {drift.max():.3e} at t = {d['time'][np.argmax(drift)]:.3f} s, "
+          f"bound {bound:.3e}")
+    assert drift.max() <= bound, (drift.max(), bound)
