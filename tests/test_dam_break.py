@@ -6,13 +6,14 @@ X = 1 + 2T; every real (non-hydrostatic, finite-depth) collapse is slower, so
 it bounds the front from above.  A frictionless SPH front is known to run
 ahead of the experiment (bed friction and the gate removal slow the real
 one), so the experiment bounds it from below; the measured gap is reported
-(see README, Results)."""
+(see README, Results), and bounded by an independent code's (PySPH) gap."""
 import math
 
 import numpy as np
 import pytest
 
 from dam_break import best_time_shift, max_deviation, reference, surge_front  # postproc/dam_break.py
+from conftest import ROOT
 from physics_runs import case_config, run
 
 T_END = 2.75
@@ -31,7 +32,7 @@ def test_front_starts_at_the_column_and_advances(front):
     T, X = front
     assert T[0] == 0.0 and X[0] == pytest.approx(1.0, abs=1e-12)
     assert np.all(np.diff(X) >= -1e-9)
-    assert X[-1] > 3.0
+    assert X[-1] > 3.0  # it reaches the last reference point before the wall (X = 3.0 at T = 2.72)
 
 
 def test_front_between_experiment_and_shallow_water_limit(front):
@@ -44,6 +45,23 @@ def test_front_between_experiment_and_shallow_water_limit(front):
     dev, at = max_deviation(T, X, 2.7, (rt, rx))
     print(f"max |X - X_KO| for T <= 2.7: {dev:.3f} at T = {at:.3f}; with the best delay "
           "dT = {:.3f}: {:.3f}".format(*best_time_shift(T, X, 2.7, (rt, rx))))
+
+
+def test_front_no_further_from_the_data_than_an_independent_code(front):
+    """The upper bound 1 + 2T says nothing once the front nears the far wall
+    (X <= 4), so the gap to the experiment is bounded by what an independent
+    SPH code makes of the same column at the same resolution: PySPH 1.0b2's
+    WCSPH, Adami-Hu-Adams and EDAC schemes at a/40, run on this machine
+    (docs/pysph_dam_break/, measured the same way).  A front further from
+    the data than all of them (e.g. one driven by the wrong gravity) fails."""
+    from front_comparison import read_front
+    T, X = front
+    rt, rx = reference()
+    pysph = {s: max_deviation(*read_front(ROOT / "docs" / "pysph_dam_break" / f"front_{s}_dx025.csv"),
+                              2.7, (rt, rx))[0] for s in ("wcsph", "aha", "edac")}
+    dev, at = max_deviation(T, X, 2.7, (rt, rx))
+    print(f"max |X - X_KO|, T <= 2.7: psph {dev:.3f} a (T = {at:.3f}); PySPH {pysph}")
+    assert dev <= max(pysph.values())
 
 
 def test_best_time_shift_recovers_a_known_delay():
