@@ -91,25 +91,32 @@ def test_matches_brute_force_and_is_convex(boundary):
 
 
 def test_noise_reduction_factor_from_the_weights():
-    """iid noise of RMS sigma becomes noise of RMS sigma sqrt(sum_k w_k^2):
-    the measured factor over the interior must match the one the weights
-    predict (statistical tolerance: ~300 independent elements -> ~6%)."""
+    """iid noise of variance sigma^2 becomes noise of variance sigma^2
+    sum_k w_k^2 (w: the particle's PAEI weights), exactly in expectation:
+    over R noise fields the measured factor sqrt(sum (rho - rho0)^2 /
+    sum noise^2) over the interior must match sqrt(mean_i sum_k w_ik^2).
+    Statistical tolerance: R = 40 fields of ~300 independent elements give
+    ~12,000 independent samples, a relative error of the variance of
+    sqrt(2/12000) = 1.3%, of the factor 0.65%: 3% is 4.6 sigma."""
     rng = np.random.default_rng(8)
     parts = lattice_block(nx=36, ny=28, walls=False, seed=8)
     a = 1.0 * H
     owned, view = view_of(parts, 2 * H)
-    noise = rng.uniform(-0.01, 0.01, view.n) * 1000.0  # amplitude 1 %
-    view.rho[:] = 1000.0 + noise
-    out = run_paei(view, a, False)
     interior = np.nonzero((view.x > 4 * DX) & (view.x < 32 * DX) & (view.y > 4 * DX) & (view.y < 24 * DX))[0]
     interior = interior[(interior >= view.o0) & (interior < view.o1)]
-    measured = np.sqrt(np.mean((out[interior - view.o0] - 1000.0) ** 2)) / np.sqrt(np.mean(noise**2))
+    smoothed = raw = 0.0
+    for _ in range(40):
+        noise = rng.uniform(-0.01, 0.01, view.n) * 1000.0  # amplitude 1 %
+        view.rho[:] = 1000.0 + noise
+        out = run_paei(view, a, False)
+        smoothed += np.sum((out[interior - view.o0] - 1000.0) ** 2)
+        raw += np.sum(noise[interior] ** 2)
+    measured = np.sqrt(smoothed / raw)
     predicted = np.sqrt(np.mean([np.sum(paei_weights(view.x, view.y, view.m, i,
                                                      brute_members(view, i, a, False), a) ** 2)
                                  for i in interior]))
-    print(f"PAEI noise reduction: measured {measured:.3f}, predicted {predicted:.3f}")
-    assert measured == pytest.approx(predicted, rel=0.15)
-    assert measured < 0.5
+    print(f"PAEI noise reduction: measured {measured:.4f}, predicted {predicted:.4f}")
+    assert measured == pytest.approx(predicted, rel=0.03)
 
 
 def test_shepard_reproduces_uniform_density():
