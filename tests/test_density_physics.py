@@ -43,10 +43,14 @@ def dam_runs(tmp_path_factory):
 
 
 def test_paei_smooths_the_dam_break_wall_pressure(dam_runs):
+    cfg = case_config("dam_break")
+    head = cfg.fluid.rho0 * cfg.fluid.gravity * cfg.tank.water_width  # rho0 g a
     noise_of = {}
     for label, path in dam_runs.items():
         T, p = probe_history(path)
-        assert p.max() > 500.0  # the surge has reached the probe
+        # the surge has reached the probe: the dry wall reads exactly 0 (walls
+        # take no tension) until it does; a tenth of rho0 g a is far above that
+        assert p.max() > 0.1 * head
         noise_of[label] = noise(T, p, 2.8)
     print(noise_of)
     assert noise_of["paei"] < noise_of["none"]
@@ -66,4 +70,5 @@ def test_the_dam_break_walls_hold_the_run_up_jet(dam_runs):
             assert x[:, 0].min() > -0.5 * dx and x[:, 0].max() < W + 0.5 * dx
             assert x[:, 1].min() > -0.5 * dx
         print(f"{path.parent.name}: the jet reached y = {highest / a:.2f} a")
+        # 4a: the walls' old height, which the jet overtopped (README, Cases)
         assert 4 * a < highest < H

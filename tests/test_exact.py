@@ -105,16 +105,22 @@ def test_wall_sided_box(e):
 
 
 def test_floating_body_default_case():
-    """The numbers quoted in the module docstring."""
-    L = 1.0
-    body = box(0.8 * L, 0.4 * L) + [0.5, 0.8]  # anywhere in the tank frame
-    cg = np.array([0.5 + 0.08 * L, 0.8 + 0.2 * L])
+    """The seed case anywhere in the tank frame equals the wall-sided
+    solution (test_wall_sided_box), and rounds to the figures the README
+    quotes (heel -22.807 degrees, CG height 0.96899 L)."""
+    L, e, b, t_up, kg = 1.0, 0.08, 0.8, 0.2, 0.2
+    body = box(b * L, 0.4 * L) + [0.5, 0.8]  # anywhere in the tank frame
+    cg = np.array([0.5 + e * L, 0.8 + kg * L])
     r = floating_equilibrium(body, 0.16 * RHO0 * L ** 2, cg, rho0=RHO0, waterline=1.0)
-    assert math.degrees(r.theta) == pytest.approx(-22.8074, abs=1e-4)
+    bm = b ** 2 / (12.0 * t_up)
+    theta = wall_sided_theta(0.5 * t_up + bm - kg, bm, e)
+    assert r.theta == pytest.approx(theta, abs=1e-12)
     assert r.cg[0] == cg[0]
-    assert r.cg[1] == pytest.approx(0.968989, abs=1e-6)
-    assert r.cg[1] == pytest.approx(1.0 + 0.08 * L * math.sin(r.theta), abs=1e-12)
-    assert r.draft == pytest.approx(0.339416, abs=1e-6)
+    assert r.cg[1] == pytest.approx(1.0 + e * L * math.sin(r.theta), abs=1e-12)
+    # the deepest keel corner: T cos(t) below the pivot on the centre line,
+    # plus half the beam times |sin(t)|
+    assert r.draft == pytest.approx(t_up * math.cos(theta) + 0.5 * b * abs(math.sin(theta)), abs=1e-12)
+    assert (f"{math.degrees(r.theta):.3f}", f"{r.cg[1]:.5f}") == ("-22.807", "0.96899")
 
 
 def test_square_in_other_frames():

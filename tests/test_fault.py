@@ -11,11 +11,16 @@ SCRIPT = r"""
 import time
 from psph.parallel.comm import Comm, abort_on_error
 comm = Comm()
-with abort_on_error(comm):
-    if comm.rank == 1:
-        time.sleep(0.5)
-        raise ZeroDivisionError("injected fault on rank 1")
-    comm.barrier()   # rank 0 would wait here for ever without the abort
+try:
+    with abort_on_error(comm):
+        if comm.rank == 1:
+            time.sleep(0.5)
+            raise ZeroDivisionError("injected fault on rank 1")
+        comm.barrier()   # rank 0 would wait here for ever without the abort
+except ZeroDivisionError:
+    # only reached if abort_on_error let the error through: a failing rank
+    # that lingers (e.g. in a finally block) must not keep the job alive
+    time.sleep(5 * 60)  # longer than the timeout below, yet bounded if the job is orphaned
 print("NOT REACHED", flush=True)
 """
 

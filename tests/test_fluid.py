@@ -17,6 +17,8 @@ def test_eos_round_trip():
     p = np.zeros_like(rho)
     eos_pressure(rho, np.zeros(rho.size, np.int8), rho0, b, gamma, p)
     back = np.array([eos_density(pk, rho0, b, gamma) for pk in p])
+    # the power and its inverse each round to about one ulp (2.2e-16), and
+    # the 1/gamma root does not amplify it: 10 ulps is a round-off bound
     np.testing.assert_allclose(back, rho, rtol=4e-16 * 10)
     assert p[30] == 0.0  # rho = rho0 <=> p = 0
     assert np.all(np.diff(p) > 0)
