@@ -128,11 +128,11 @@ class BodyConfig:
 
     width: float = _spec(0.8, gt=0, doc="body width")
     height: float = _spec(0.4, gt=0, doc="body height")
-    mass: float = _spec(160.0, gt=0, doc="mass per unit depth [kg/m] (0.16 rho0 L^2: half submerged)")
+    mass: float = _spec(160.0, gt=0, doc="mass per unit depth [kg/m] (0.16 rho0 L^2 for rho0 = 1000: half submerged)")
     inertia: float = _spec(10.72, gt=0, doc="moment of inertia about the CG [kg m] (0.01072 rho0 L^4)")
     cg_offset: float = _spec(0.08, doc="horizontal offset of the CG from the geometric centre [m]")
     x_centre: float = _spec(1.5, doc="initial x of the geometric centre [m]")
-    y_centre: float = _spec(1.0, doc="initial y of the geometric centre [m] (1.0: centred on the waterline)")
+    y_centre: float = _spec(1.0, doc="initial y of the geometric centre [m] (1.0: on the waterline of water 1 m deep)")
     fixed: bool = _spec(False, doc="hold the body fixed (force measurement)")
 
 
