@@ -4,15 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from mpi4py import MPI
 
-from psph.parallel.comm import Comm
-from psph.parallel.domain import StripDomain
-from psph.particles import Particles
+from clouds import cloud_view
 from psph.physics.body import (BodyState, RigidBody, body_particle_forces, place_body_particles,
                                rigid_accelerations)
-from psph.physics.fluid import BODY, FLUID, PRESSURE_FORMS, eos_pressure, fluid_rates
-from psph.physics.neighbours import Lattice
+from psph.physics.fluid import BODY, FLUID, PRESSURE_FORMS, fluid_rates
 
 # A body moving with constant A and alpha from (G0, theta0, V0, omega0):
 G0, THETA0, V0, OMEGA0 = (0.3, -0.2), 0.4, (0.7, -0.5), 1.3
@@ -101,22 +97,8 @@ def test_the_body_takes_the_reaction_of_the_fluid(form):
     forces between fluid particles cancel, so sum_i m_i a_i over the fluid
     plus the force on the body particles (pressure, artificial and laminar
     viscosity) is zero to round-off (Newton's third law)."""
+    owned, view, h = cloud_view(11, wall_fraction=1 / 3, boundary_kind=BODY)
     rng = np.random.default_rng(11)
-    dx, n_side = 0.01, 14
-    g = (np.arange(n_side) + 0.5) * dx
-    x, y = (a.ravel() + rng.uniform(-0.2, 0.2, n_side * n_side) * dx for a in np.meshgrid(g, g))
-    n = x.size
-    kind = np.where(rng.random(n) < 1 / 3, BODY, FLUID).astype(np.int8)
-    rho = 1000.0 * (1 + rng.uniform(-0.01, 0.01, n))
-    parts = Particles.from_arrays(x=x, y=y, vx=rng.normal(0, 0.1, n), vy=rng.normal(0, 0.1, n),
-                                  rho=rho, m=rho * dx * dx, kind=kind,
-                                  gid=rng.permutation(n).astype(np.int64))
-    h = 1.5 * dx
-    lat = Lattice.covering(-dx, 15 * dx, -dx, 15 * dx, 2 * h)
-    dom = StripDomain(Comm(MPI.COMM_SELF), lat, 0.3, 0.1)
-    owned = dom.distribute(parts)
-    view = dom.build_view(owned, owned.vx, owned.vy, owned.rho)
-    eos_pressure(view.rho, view.kind, 1000.0, 30.0**2 * 1000 / 7, 7.0, view.p)
     body = view.kind == BODY
     view.p[body] = rng.uniform(0.0, 2000.0, np.count_nonzero(body))  # any extrapolated value
     args = (view.x, view.y, view.vx, view.vy, view.rho, view.p, view.m, view.kind,

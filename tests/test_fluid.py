@@ -1,13 +1,9 @@
 """EOS and the fluid rates: round trip and conservation properties."""
 import numpy as np
 import pytest
-from mpi4py import MPI
 
-from psph.parallel.comm import Comm
-from psph.parallel.domain import StripDomain
-from psph.particles import Particles
+from clouds import cloud_view
 from psph.physics.fluid import FLUID, PRESSURE_FORMS, eos_density, eos_pressure, fluid_rates
-from psph.physics.neighbours import Lattice
 
 
 def test_eos_round_trip():
@@ -24,39 +20,11 @@ def test_eos_round_trip():
     assert np.all(np.diff(p) > 0)
 
 
-def _cloud(seed, n_side=14, dx=0.01):
-    rng = np.random.default_rng(seed)
-    g = (np.arange(n_side) + 0.5) * dx
-    x, y = (a.ravel() for a in np.meshgrid(g, g))
-    x = x + rng.uniform(-0.2, 0.2, x.size) * dx
-    y = y + rng.uniform(-0.2, 0.2, y.size) * dx
-    n = x.size
-    rho = 1000.0 * (1 + rng.uniform(-0.01, 0.01, n))
-    parts = Particles.from_arrays(x=x, y=y, vx=rng.normal(0, 0.1, n), vy=rng.normal(0, 0.1, n),
-                                  rho=rho, m=rho * dx * dx, kind=np.zeros(n, np.int8),
-                                  gid=rng.permutation(n).astype(np.int64))
-    return parts, dx
-
-
-def _cloud_view(seed, wall_fraction=0.0):
-    """(owned, view with Tait pressures for c0 = 30 m/s, h) of a jittered
-    cloud; a random ``wall_fraction`` of its particles are wall particles."""
-    parts, dx = _cloud(seed)
-    parts.kind[np.random.default_rng(seed).random(parts.n) < wall_fraction] = 1
-    h = 1.5 * dx
-    lat = Lattice.covering(-dx, 15 * dx, -dx, 15 * dx, 2 * h)
-    dom = StripDomain(Comm(MPI.COMM_SELF), lat, 0.3, 0.1)
-    owned = dom.distribute(parts)
-    view = dom.build_view(owned, owned.vx, owned.vy, owned.rho)
-    eos_pressure(view.rho, view.kind, 1000.0, 30.0**2 * 1000 / 7, 7.0, view.p)
-    return owned, view, h
-
-
 @pytest.mark.parametrize("form", list(PRESSURE_FORMS))
 def test_pair_forces_conserve_momentum(form):
     """Without gravity and walls the pair forces are antisymmetric, so
     sum_i m_i a_i = 0 up to round-off (pressure, artificial and laminar viscosity)."""
-    owned, view, h = _cloud_view(3)
+    owned, view, h = cloud_view(3)
     ax, ay, dr = (np.zeros(owned.n) for _ in range(3))
     fluid_rates(view.x, view.y, view.vx, view.vy, view.rho, view.p, view.m, view.kind,
                 view.cell, view.cell_start, view.ny, view.ncols, view.o0, view.o1,
@@ -99,7 +67,7 @@ def _rates_by_formula(x, y, vx, vy, rho, p, m, kind, h, kernel, c0, alpha, nu, f
 def test_rates_equal_the_formulas(kernel, form, delta):
     """fluid_rates (cell lists, one division per pair, branch-free artificial
     viscosity) equals a direct all-pairs evaluation of the documented equations."""
-    o, view, h = _cloud_view(5)
+    o, view, h = cloud_view(5)
     c0, alpha, nu = 30.0, 0.1, 1e-3
     ax, ay, dr = (np.zeros(o.n) for _ in range(3))
     fluid_rates(view.x, view.y, view.vx, view.vy, view.rho, view.p, view.m, view.kind,
@@ -118,7 +86,7 @@ def test_strip_with_ghosts_gives_bit_identical_rates(delta):
     """The pair-once traversal is what rank-count independence rests on: a
     strip of columns with its ghost columns yields, for its own particles,
     rates bit-identical to those of the whole domain (walls included)."""
-    _, view, h = _cloud_view(11, wall_fraction=0.15)
+    _, view, h = cloud_view(11, wall_fraction=0.15)
     assert np.any(view.kind != FLUID)
     view.p[view.kind != FLUID] = 50.0 * view.y[view.kind != FLUID]
 
