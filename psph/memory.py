@@ -39,15 +39,17 @@ def keep_freed_heap() -> bool:
 
 
 # Peak resident memory of a run, measured with /usr/bin/time on the dam
-# break (10 steps, 2026-12-15): one rank 431 MB at 372,825 particles and
-# 913 MB at 1,109,618 (0.655 kB per particle, 187 MB of interpreter, numba
-# and MPI); two ranks at 1,109,618: 593 and 553 MB, i.e. about 40 B per
-# particle of the whole set each rank builds before the distribution.
-# Rounded up: 0.7 kB per owned particle, 48 B per particle per rank, 200 MiB
-# per rank.
+# break (10 steps, numba's cache warm, 2026-12-15): one rank 431 MB at
+# 372,825 particles and 913 MB at 1,109,618 (0.655 kB per particle, 187 MB
+# of interpreter, numba and MPI); two ranks at 1,109,618: 593 and 553 MB,
+# i.e. about 40 B per particle of the whole set each rank builds before the
+# distribution.  A first run compiles the kernels (LLVM): 92,018 particles
+# took 326 MiB with an empty cache against 235 MiB with a warm one.
+# Rounded up: 0.7 kB per owned particle, 48 B per particle per rank, and
+# 300 MiB per rank (the compile included).
 BYTES_PER_OWNED = 700
 BYTES_PER_BUILT = 48
-BYTES_PER_RANK = 200 * 1024 * 1024
+BYTES_PER_RANK = 300 * 1024 * 1024
 
 
 def node_memory_estimate(n_particles: int, n_ranks: int, ranks_on_node: int) -> float:

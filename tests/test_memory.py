@@ -41,18 +41,28 @@ def test_kept_heap_reuses_freed_arrays():
     assert float(faults_per_round("default")) > 0.5 * PAGES_PER_ROUND
 
 
+PEAK = """
+import resource, sys
+from psph.__main__ import main
+code = main(sys.argv[1:])
+print("peak kB", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "code", code)
+"""
+
+
 def test_memory_estimate_bounds_a_real_run(tmp_path):
     """The estimate behind the out-of-memory refusal is an upper bound of the
-    peak resident memory of an actual run (dam break, a/80: 92k particles)."""
-    import resource
-
-    from conftest import run_psph
+    peak resident memory of an actual run (dam break, a/80: 92k particles),
+    one that compiles its kernels into an empty numba cache (the worst case)."""
+    from conftest import ROOT, mpi_env
     from psph.memory import node_memory_estimate
-    res = run_psph(["dam_break", "--dx", "0.00073", "--max-steps", "5", "--out", str(tmp_path)],
-                   timeout=300)
-    assert res.returncode == 0, res.stderr
+    env = dict(mpi_env(), NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    res = subprocess.run([sys.executable, "-c", PEAK, "dam_break", "--dx", "0.00073",
+                          "--max-steps", "5", "--out", str(tmp_path / "out")],
+                         capture_output=True, text=True, timeout=600, env=env, cwd=str(ROOT))
+    assert "code 0" in res.stdout, res.stderr[-3000:]
     n = int(res.stdout.split(" particles, ")[0].rsplit(" ", 1)[-1])
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024  # kB on Linux
+    peak = 1024 * int(res.stdout.split("peak kB ")[1].split()[0])  # ru_maxrss is in kB on Linux
+    print(f"{n} particles: peak {peak / 2**20:.0f} MiB, estimate {node_memory_estimate(n, 1, 1) / 2**20:.0f} MiB")
     assert n > 90000 and peak <= node_memory_estimate(n, 1, 1)
 
 
