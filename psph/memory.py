@@ -44,12 +44,14 @@ def keep_freed_heap() -> bool:
 # of interpreter, numba and MPI); two ranks at 1,109,618: 593 and 553 MB,
 # i.e. about 40 B per particle of the whole set each rank builds before the
 # distribution.  A first run compiles the kernels (LLVM): 92,018 particles
-# took 326 MiB with an empty cache against 235 MiB with a warm one.
-# Rounded up: 0.7 kB per owned particle, 48 B per particle per rank, and
-# 300 MiB per rank (the compile included).
+# took 326 MiB (this checkout) and 368 MiB (a fresh clone, the same
+# packages) with an empty cache, against 235 MiB with a warm one.  Rounded
+# up: 0.7 kB per owned particle, 48 B per particle per rank, and 400 MiB per
+# rank (the compile included, with a margin: the estimate only has to catch
+# runs far beyond the node's RAM).
 BYTES_PER_OWNED = 700
 BYTES_PER_BUILT = 48
-BYTES_PER_RANK = 300 * 1024 * 1024
+BYTES_PER_RANK = 400 * 1024 * 1024
 
 
 def node_memory_estimate(n_particles: int, n_ranks: int, ranks_on_node: int) -> float:
