@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import shutil
-import sys
 import time
 import uuid
 from dataclasses import dataclass
@@ -21,7 +18,7 @@ from psph.config import Config, to_toml
 from psph import restart as restart_io
 from psph.errors import (BlowUpError, ConfigError, MigrationError, OutputError, PsphError,
                          StopRequested)
-from psph.io.checkpoint import checkpoint_step, list_checkpoints
+from psph.folders import check_restart, copy_result, prepare_output
 from psph.io.hdf5 import ResultWriter, first_segment
 from psph.io.xdmf import write_xdmf
 from psph.memory import check_memory, keep_freed_heap
@@ -148,64 +145,9 @@ def set_up(cfg: Config, comm: Comm) -> tuple[CaseSetup, StripDomain, SolverParam
     return setup, dom, SolverParams.from_config(cfg, tuple(rigid for rigid, _ in setup.bodies), box)
 
 
-def refuse_earlier_checkpoints(out_dir: Path) -> None:
-    """A fresh run into a folder that holds another run's checkpoints would
-    replace the result file they continue, and its own checkpoints would be
-    pruned as older than those (output.checkpoint_keep): ConfigError, with
-    the ways out.  (Call on one rank; the file system is shared.)"""
-    folder = out_dir / "checkpoints"
-    found = list_checkpoints(folder)
-    if found:
-        raise ConfigError(f"{out_dir} holds {len(found)} checkpoint(s) of an earlier run in "
-                          f"{folder}: continue that run with --restart {found[-1]}, or remove "
-                          f"{folder}, or choose another --out")
-
-
-def remove_earlier_blowup_dump(out_dir: Path) -> None:
-    """The blow-up dump of an earlier run in this folder describes a result
-    file that a fresh run replaces; left there, it would pass for this run's
-    (postproc/compare_density takes it as the sign of a blow-up).  Removed,
-    with a warning.  (Call on one rank.)"""
-    dump = out_dir / "blowup.h5"
-    if dump.exists():
-        dump.unlink()
-        sys.stderr.write(f"psph: warning: removed {dump}, the blow-up dump of an earlier run\n")
-
-
-def make_output_folder(out_dir: Path) -> None:
-    """Create the output folder (and its parents), or ConfigError naming why
-    not: checked before the set-up, so a bad --out costs no compile time.
-    (Call on one rank.)"""
-    if out_dir.exists() and not out_dir.is_dir():
-        raise ConfigError(f"output folder {out_dir} (--out): exists and is not a folder")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError(f"output folder {out_dir} (--out): cannot create it "
-                          f"({exc.strerror or exc})") from None
-    probe = out_dir / f".psph_write_test_{os.getpid()}"
-    try:  # os.access says yes to root even where the file system says no
-        probe.touch()
-        probe.unlink()
-    except OSError as exc:
-        raise ConfigError(f"output folder {out_dir} (--out): cannot write in it "
-                          f"({exc.strerror or exc})") from None
-    if (out_dir / "result.h5").is_dir():
-        raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'result.h5'} is a folder")
-    if (out_dir / "checkpoints").exists() and not (out_dir / "checkpoints").is_dir():
-        raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'checkpoints'} is not a folder")
-
-
-def _prepare_output(out_dir: Path, fresh: bool) -> None:
-    make_output_folder(out_dir)
-    if fresh:
-        refuse_earlier_checkpoints(out_dir)
-        remove_earlier_blowup_dump(out_dir)
-
-
 def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path | None,
               stop: StopRequest) -> RunSummary:
-    comm.agree(lambda: _prepare_output(out_dir, fresh=restart is None) if comm.rank == 0 else None)
+    comm.agree(lambda: prepare_output(out_dir, fresh=restart is None) if comm.rank == 0 else None)
     setup, dom, prm = set_up(cfg, comm)
     n_total = setup.particles.n
     on_node = comm.ranks_on_this_node()
@@ -221,8 +163,8 @@ def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path
         writer = ResultWriter(result, comm.mpi, attrs)
     else:
         state, schedule = resume_state(restart, comm, dom, n_total)
-        comm.agree(lambda: check_restart(cfg, restart, out_dir, state.step, state.t)
-                   if comm.rank == 0 else None)
+        comm.agree(lambda: check_restart(cfg, restart, out_dir, state.step, state.t,
+                                         schedule.run_id) if comm.rank == 0 else None)
         writer = comm.agree(lambda: open_for_restart(restart, result, comm, schedule,
                                                      state.step, segment_attrs(cfg, comm)))
     initial_cuts = tuple(int(c) for c in dom.cuts)
@@ -264,39 +206,9 @@ def resume_state(path: Path, comm: Comm, dom: StripDomain, n_total: int
     return RunState(owned=owned, t=snap.t, step=snap.step, dt=snap.dt, bodies=snap.bodies), schedule
 
 
-def check_restart(cfg: Config, checkpoint: Path, out_dir: Path, step: int, t: float) -> None:
-    """ConfigError for a restart that would run nothing, or that would cut
-    back a result file whose later output has later checkpoints in the same
-    folder (the cut would lose that output for good, and pruning would take
-    the stale checkpoints for the newest).  (Call on one rank.)"""
-    run = cfg.run
-    if run.max_steps and run.max_steps <= step:
-        raise ConfigError(f"--restart {checkpoint}: run.max_steps = {run.max_steps} is not beyond "
-                          f"the checkpoint's step {step} (steps count from the run's start)")
-    if run.end_time <= t * (1 + 1e-12):
-        raise ConfigError(f"--restart {checkpoint}: run.end_time = {run.end_time:g} s is not beyond "
-                          f"the checkpoint's time {t:.6g} s (give a later --end-time)")
-    later = [c for c in list_checkpoints(out_dir / "checkpoints") if checkpoint_step(c) > step]
-    if later:
-        raise ConfigError(f"--restart {checkpoint}: {out_dir} holds later checkpoints (up to "
-                          f"{later[-1].name}); continuing here from step {step} would discard "
-                          f"their output.  Restart from {later[-1]}, or continue from this one "
-                          f"into another folder (--out), or remove the later checkpoints")
-
-
 def segment_attrs(cfg: Config, comm: Comm) -> dict:
     """Root attributes of the result file that a restart renews."""
     return {"psph_version": psph.__version__, "config": to_toml(cfg), "n_ranks": comm.size}
-
-
-def _copy_result(original: Path, result: Path) -> None:
-    if result.exists() or not original.exists():
-        return
-    try:
-        shutil.copyfile(original, result)
-    except OSError as exc:
-        raise ConfigError(f"cannot copy {original} to {result} (--out): "
-                          f"{exc.strerror or exc}") from None
 
 
 def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Schedule,
@@ -306,7 +218,7 @@ def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Sched
     A restart into another folder (--out) starts from a copy of the original
     result file (the one beside the checkpoints/ folder)."""
     original = checkpoint.resolve().parent.parent / "result.h5"
-    comm.agree(lambda: _copy_result(original, result) if comm.rank == 0 else None)
+    comm.agree(lambda: copy_result(original, result) if comm.rank == 0 else None)
     try:
         return ResultWriter.resume(result, comm.mpi, schedule.frame + 1, schedule.series_lengths,
                                    run_id=schedule.run_id, step=step, attrs=attrs)

@@ -180,6 +180,20 @@ def test_restart_never_discards_output_that_later_checkpoints_continue(tmp_path)
     assert (out / "result.h5").read_bytes() == before["result.h5"]
 
 
+def test_restart_never_prunes_another_runs_checkpoints(tmp_path):
+    """--out into a folder with another run's checkpoints (and no result
+    file): the restart's pruning would delete them; refused."""
+    restart_error([], tmp_path)
+    other = tmp_path / "other"
+    psph_ok(["hydrostatic", "--max-steps", "5", "--out", str(other),
+             "--set", "output.checkpoint_every=5"])
+    (other / "result.h5").unlink()
+    res = restart_error(["--restart", "CKPT", "--max-steps", "20", "--out", str(other)], tmp_path)
+    assert res.returncode == 2 and "holds checkpoints of another run (step_00000005.h5)" in res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr, res.stderr
+    assert [c.name for c in list_checkpoints(other / "checkpoints")] == ["step_00000005.h5"]
+
+
 @pytest.mark.parametrize("args, message", [
     (["--max-steps", "10"], "run.max_steps = 10 is not beyond the checkpoint's step 10"),
     (["--max-steps", "4"], "run.max_steps = 4 is not beyond"),

@@ -1,0 +1,119 @@
+"""The output folder: making it ready, and the checks that keep a run
+from destroying output (another run's checkpoints, a restart that would
+cut back output that later checkpoints continue).  Each function runs on
+one rank (the file system is shared); the caller wraps it in
+``Comm.agree`` so that a refusal is raised on every rank.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+from pathlib import Path
+
+from psph.config import Config
+from psph.errors import ConfigError, OutputError
+from psph.io.checkpoint import checkpoint_step, list_checkpoints, read_checkpoint_attrs
+
+
+def refuse_earlier_checkpoints(out_dir: Path) -> None:
+    """A fresh run into a folder that holds another run's checkpoints would
+    replace the result file they continue, and its own checkpoints would be
+    pruned as older than those (output.checkpoint_keep): ConfigError, with
+    the ways out.  (Call on one rank; the file system is shared.)"""
+    folder = out_dir / "checkpoints"
+    found = list_checkpoints(folder)
+    if found:
+        raise ConfigError(f"{out_dir} holds {len(found)} checkpoint(s) of an earlier run in "
+                          f"{folder}: continue that run with --restart {found[-1]}, or remove "
+                          f"{folder}, or choose another --out")
+
+
+def remove_earlier_blowup_dump(out_dir: Path) -> None:
+    """The blow-up dump of an earlier run in this folder describes a result
+    file that a fresh run replaces; left there, it would pass for this run's
+    (postproc/compare_density takes it as the sign of a blow-up).  Removed,
+    with a warning.  (Call on one rank.)"""
+    dump = out_dir / "blowup.h5"
+    if dump.exists():
+        dump.unlink()
+        sys.stderr.write(f"psph: warning: removed {dump}, the blow-up dump of an earlier run\n")
+
+
+def make_output_folder(out_dir: Path) -> None:
+    """Create the output folder (and its parents), or ConfigError naming why
+    not: checked before the set-up, so a bad --out costs no compile time.
+    (Call on one rank.)"""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError(f"output folder {out_dir} (--out): exists and is not a folder")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"output folder {out_dir} (--out): cannot create it "
+                          f"({exc.strerror or exc})") from None
+    probe = out_dir / f".psph_write_test_{os.getpid()}"
+    try:  # os.access says yes to root even where the file system says no
+        probe.touch()
+        probe.unlink()
+    except OSError as exc:
+        raise ConfigError(f"output folder {out_dir} (--out): cannot write in it "
+                          f"({exc.strerror or exc})") from None
+    if (out_dir / "result.h5").is_dir():
+        raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'result.h5'} is a folder")
+    if (out_dir / "checkpoints").exists() and not (out_dir / "checkpoints").is_dir():
+        raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'checkpoints'} is not a folder")
+
+
+def prepare_output(out_dir: Path, fresh: bool) -> None:
+    """The output folder made ready: created and writable, and for a fresh
+    run free of an earlier run's checkpoints and blow-up dump."""
+    make_output_folder(out_dir)
+    if fresh:
+        refuse_earlier_checkpoints(out_dir)
+        remove_earlier_blowup_dump(out_dir)
+
+
+def check_restart(cfg: Config, checkpoint: Path, out_dir: Path, step: int, t: float,
+                  run_id: str) -> None:
+    """ConfigError for a restart that would run nothing, that would cut back
+    a result file whose later output has later checkpoints in the same
+    folder (the cut would lose that output for good, and pruning would take
+    the stale checkpoints for the newest), or whose folder holds another
+    run's checkpoints (pruning would delete them).  (Call on one rank.)"""
+    run = cfg.run
+    if run.max_steps and run.max_steps <= step:
+        raise ConfigError(f"--restart {checkpoint}: run.max_steps = {run.max_steps} is not beyond "
+                          f"the checkpoint's step {step} (steps count from the run's start; "
+                          f"give a larger --max-steps, or 0 for no limit)")
+    if run.end_time <= t * (1 + 1e-12):
+        raise ConfigError(f"--restart {checkpoint}: run.end_time = {run.end_time:g} s is not beyond "
+                          f"the checkpoint's time {t:.6g} s (give a later --end-time)")
+    later = [c for c in list_checkpoints(out_dir / "checkpoints") if checkpoint_step(c) > step]
+    if later:
+        raise ConfigError(f"--restart {checkpoint}: {out_dir} holds later checkpoints (up to "
+                          f"{later[-1].name}); continuing here from step {step} would discard "
+                          f"their output.  Restart from {later[-1]}, or continue from this one "
+                          f"into another folder (--out), or remove the later checkpoints")
+    for c in list_checkpoints(out_dir / "checkpoints"):
+        if c.resolve() != checkpoint.resolve() and _run_id_of(c) != run_id:
+            raise ConfigError(f"--restart {checkpoint}: {out_dir / 'checkpoints'} holds checkpoints "
+                              f"of another run ({c.name}), which this run's pruning would delete; "
+                              f"choose an empty --out folder")
+
+
+def _run_id_of(checkpoint: Path) -> str | None:
+    try:
+        return str(read_checkpoint_attrs(checkpoint).get("run_id"))
+    except OutputError:
+        return None  # unreadable: not this run's either
+
+
+def copy_result(original: Path, result: Path) -> None:
+    """A restart into another folder starts from a copy of the result file."""
+    if result.exists() or not original.exists():
+        return
+    try:
+        shutil.copyfile(original, result)
+    except OSError as exc:
+        raise ConfigError(f"cannot copy {original} to {result} (--out): "
+                          f"{exc.strerror or exc}") from None
