@@ -121,12 +121,12 @@ def default_out(args: argparse.Namespace, case: str) -> Path:
 
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
-    from psph.parallel.comm import Comm
-
     # from here to the exit a stop signal only sets a flag: the time loop
     # checkpoints and stops; before or after the loop the run just ends
     with StopRequest() as stop:
-        comm = Comm()  # MPI_Init takes a moment: a signal during it is a stop request too
+        from psph.parallel.comm import Comm  # mpi4py's import runs MPI_Init (~0.5 s)
+
+        comm = Comm()
         try:
             return _run(argv, comm, stop)
         except PsphError as exc:
@@ -142,6 +142,6 @@ def main(argv: list[str] | None = None) -> int:
 if __name__ == "__main__":
     try:
         sys.exit(main())
-    except KeyboardInterrupt:  # Ctrl-C while Python was still importing, before the handlers
-        sys.stderr.write("psph: interrupted during start-up\n")
+    except KeyboardInterrupt:  # Ctrl-C before the stop handlers, or a second one after
+        sys.stderr.write("psph: interrupted\n")
         sys.exit(130)

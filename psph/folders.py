@@ -44,11 +44,11 @@ def make_output_folder(out_dir: Path) -> None:
     """Create the output folder (and its parents), or ConfigError naming why
     not: checked before the set-up, so a bad --out costs no compile time.
     (Call on one rank.)"""
-    if out_dir.exists() and not out_dir.is_dir():
-        raise ConfigError(f"output folder {out_dir} (--out): exists and is not a folder")
     try:
+        if out_dir.exists() and not out_dir.is_dir():
+            raise ConfigError(f"output folder {out_dir} (--out): exists and is not a folder")
         out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
+    except OSError as exc:  # e.g. a parent folder that may not be searched
         raise ConfigError(f"output folder {out_dir} (--out): cannot create it "
                           f"({exc.strerror or exc})") from None
     probe = out_dir / f".psph_write_test_{os.getpid()}"
@@ -85,7 +85,7 @@ def check_restart(cfg: Config, checkpoint: Path, out_dir: Path, step: int, t: fl
         raise ConfigError(f"--restart {checkpoint}: run.max_steps = {run.max_steps} is not beyond "
                           f"the checkpoint's step {step} (steps count from the run's start; "
                           f"give a larger --max-steps, or 0 for no limit)")
-    if run.end_time <= t * (1 + 1e-12):
+    if t >= run.end_time - 1e-12 * max(1.0, run.end_time):  # the time loop's own tolerance
         raise ConfigError(f"--restart {checkpoint}: run.end_time = {run.end_time:g} s is not beyond "
                           f"the checkpoint's time {t:.6g} s (give a later --end-time)")
     later = [c for c in list_checkpoints(out_dir / "checkpoints") if checkpoint_step(c) > step]
@@ -110,8 +110,12 @@ def _run_id_of(checkpoint: Path) -> str | None:
 
 def copy_result(original: Path, result: Path) -> None:
     """A restart into another folder starts from a copy of the result file."""
-    if result.exists() or not original.exists():
+    if result.exists():
         return
+    if not original.exists():
+        into = "" if result == original else f" into {result.parent}"
+        raise ConfigError(f"cannot continue the run{into}: its result file {original} (beside "
+                          f"the checkpoints/ folder) does not exist")
     try:
         shutil.copyfile(original, result)
     except OSError as exc:

@@ -43,35 +43,46 @@ def keep_freed_heap() -> bool:
 # 372,825 particles and 913 MB at 1,109,618 (0.655 kB per particle, 187 MB
 # of interpreter, numba and MPI); two ranks at 1,109,618: 593 and 553 MB,
 # i.e. about 40 B per particle of the whole set each rank builds before the
-# distribution.  A first run compiles the kernels (LLVM): 92,018 particles
-# took 326 MiB (this checkout) and 368 MiB (a fresh clone, the same
-# packages) with an empty cache, against 235 MiB with a warm one.  Rounded
-# up: 0.7 kB per owned particle, 48 B per particle per rank, and 400 MiB per
-# rank (the compile included, with a margin: the estimate only has to catch
-# runs far beyond the node's RAM).
+# distribution.  A rank that compiles the kernels (LLVM; only rank 0 does,
+# the others load numba's cache) peaks higher: 92,018 particles took 326 MiB
+# (this checkout) and 368 MiB (a fresh clone, the same packages) with an
+# empty cache, against 235 MiB with a warm one.  Rounded up: 0.7 kB per
+# owned particle, 48 B per particle per rank, 250 MiB per rank and 150 MiB
+# for one compile per node (the node of rank 0 is not known here).
 BYTES_PER_OWNED = 700
 BYTES_PER_BUILT = 48
-BYTES_PER_RANK = 400 * 1024 * 1024
+BYTES_PER_RANK = 250 * 1024 * 1024
+BYTES_COMPILE = 150 * 1024 * 1024
 
 
 def node_memory_estimate(n_particles: int, n_ranks: int, ranks_on_node: int) -> float:
     """Bytes the ranks on one node are expected to need at their peak
     (particles spread evenly over the ranks)."""
     owned = n_particles * ranks_on_node / n_ranks
-    return ranks_on_node * (BYTES_PER_RANK + BYTES_PER_BUILT * n_particles) + BYTES_PER_OWNED * owned
+    return (ranks_on_node * (BYTES_PER_RANK + BYTES_PER_BUILT * n_particles) + BYTES_COMPILE
+            + BYTES_PER_OWNED * owned)
 
 
 def physical_memory() -> int | None:
-    """This node's RAM in bytes (None where the system does not say)."""
+    """The memory this process may use in bytes: the node's RAM, or a
+    smaller cgroup (container, batch job) limit; None where neither is known."""
+    limits = []
     try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        limits.append(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
     except (ValueError, OSError, AttributeError):
-        return None
+        pass
+    for path in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            with open(path) as f:
+                limits.append(int(f.read().strip()))  # "max" (no limit) fails the int()
+        except (OSError, ValueError):
+            pass
+    return min(limits) if limits else None
 
 
 def check_memory(n_particles: int, n_ranks: int, ranks_on_node: int,
                  available: int | None = None) -> None:
-    """ConfigError when the run would not fit in this node's RAM: the
+    """ConfigError when the run would not fit in this node's memory: the
     kernel's out-of-memory killer would otherwise end it without a word."""
     available = physical_memory() if available is None else available
     need = node_memory_estimate(n_particles, n_ranks, ranks_on_node)
@@ -79,4 +90,4 @@ def check_memory(n_particles: int, n_ranks: int, ranks_on_node: int,
         gib = 1024.0 ** 3
         raise ConfigError(f"{n_particles} particles on {ranks_on_node} rank(s) of this node need "
                           f"about {need / gib:.1f} GiB, more than its {available / gib:.1f} GiB of "
-                          f"RAM; use a coarser numerics.dx or more nodes")
+                          f"memory; use a coarser numerics.dx or more nodes")

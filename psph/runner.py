@@ -162,7 +162,7 @@ def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path
                      segments=first_segment(comm.size))
         writer = ResultWriter(result, comm.mpi, attrs)
     else:
-        state, schedule = resume_state(restart, comm, dom, n_total)
+        state, schedule = resume_state(restart, comm, dom, n_total, len(setup.bodies))
         comm.agree(lambda: check_restart(cfg, restart, out_dir, state.step, state.t,
                                          schedule.run_id) if comm.rank == 0 else None)
         writer = comm.agree(lambda: open_for_restart(restart, result, comm, schedule,
@@ -190,18 +190,22 @@ def _finish_output(comm: Comm, result: Path) -> None:
     comm.barrier()
 
 
-def _load_checkpoint(path: Path, comm: Comm, n_total: int):
+def _load_checkpoint(path: Path, comm: Comm, n_total: int, n_bodies: int):
     try:
-        return restart_io.load(path, comm, n_total)
+        loaded = restart_io.load(path, comm, n_total)
     except OutputError as exc:  # a damaged or foreign checkpoint: bad input (exit 2)
         raise ConfigError(f"--restart: {exc}") from None
+    if len(loaded[0].bodies) != n_bodies:
+        raise ConfigError(f"--restart: checkpoint {path} holds {len(loaded[0].bodies)} bodies; "
+                          f"its case has {n_bodies}")
+    return loaded
 
 
-def resume_state(path: Path, comm: Comm, dom: StripDomain, n_total: int
+def resume_state(path: Path, comm: Comm, dom: StripDomain, n_total: int, n_bodies: int
                  ) -> tuple[RunState, Schedule]:
     """The run state of a checkpoint, its particles handed to their owners
     on this decomposition."""
-    snap, schedule, _ = comm.agree(lambda: _load_checkpoint(path, comm, n_total))
+    snap, schedule, _ = comm.agree(lambda: _load_checkpoint(path, comm, n_total, n_bodies))
     owned = dom.adopt(snap.owned)
     return RunState(owned=owned, t=snap.t, step=snap.step, dt=snap.dt, bodies=snap.bodies), schedule
 

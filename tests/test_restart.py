@@ -6,6 +6,7 @@ import shutil
 import tomllib
 
 import h5py
+import numpy as np
 import pytest
 
 from conftest import run_psph
@@ -129,6 +130,14 @@ def _shorten_rho(f):
     f["particles/rho"] = rho
 
 
+def _replace_bodies(f, value):
+    del f["bodies"]
+    if value is None:
+        f.create_group("bodies")
+    else:
+        f["bodies"] = value
+
+
 @pytest.mark.parametrize("edit, message", [
     (_shorten_rho, "/particles/rho has shape (50,), expected"),
     (lambda f: f["particles"].__delitem__("x"), "with fields"),
@@ -137,6 +146,8 @@ def _shorten_rho(f):
     (lambda f: f.attrs.__setitem__("n_total", 7), ", expected (7,)"),
     (lambda f: f.attrs.__delitem__("run_id"), "lacks run_id"),
     (lambda f: f.attrs.__setitem__("failed_step", 11), "is a blow-up dump"),
+    (lambda f: _replace_bodies(f, None), "/bodies a dataset"),
+    (lambda f: _replace_bodies(f, np.zeros((1, 9))), "holds 1 bodies; its case has 0"),
 ])
 def test_checkpoint_with_damaged_contents_is_one_clean_error(tmp_path, edit, message):
     """Damage inside a readable file (a short field, a missing dataset or
@@ -211,7 +222,7 @@ def test_restart_without_its_result_file_is_bad_input(tmp_path):
     alone.mkdir(parents=True)
     ckpt = shutil.copy(tmp_path / "base" / "checkpoints" / "step_00000010.h5", alone)
     res = run_psph(["--restart", str(ckpt), "--max-steps", "20"], timeout=120)
-    assert res.returncode == 2 and "result.h5 does not exist" in res.stderr, res.stderr
+    assert res.returncode == 2 and "alone/result.h5 (beside the checkpoints/ folder) does not exist" in res.stderr, res.stderr
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
 
 

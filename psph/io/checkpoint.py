@@ -132,6 +132,8 @@ def _check_shapes(p: Path, f: Any, attrs: dict[str, Any]) -> None:
         n_total = int(attrs.get("n_total", -1))
     except (TypeError, ValueError):
         raise OutputError(f"checkpoint {p}: attribute n_total = {attrs['n_total']!r} is not an integer") from None
+    if not isinstance(f["particles"], h5py.Group) or not isinstance(f["bodies"], h5py.Dataset):
+        raise OutputError(f"checkpoint {p} is damaged: /particles must be a group and /bodies a dataset")
     for name, dset in f["particles"].items():
         if not isinstance(dset, h5py.Dataset) or dset.shape != (n_total,):
             raise OutputError(f"checkpoint {p} is damaged: /particles/{name} has shape "

@@ -210,7 +210,11 @@ def first_segment(n_ranks: int) -> np.ndarray:
 
 def _start_segment(f: h5py.File, step: int, attrs: Mapping[str, Any]) -> None:
     """Record a restart at ``step`` in the root attributes (collective)."""
-    old = np.asarray(f.attrs.get("segments", first_segment(0)[:0]), dtype=np.int64).reshape(-1, 2)
+    try:  # a file written before segments were recorded started on its n_ranks
+        old = np.asarray(f.attrs.get("segments", first_segment(int(f.attrs.get("n_ranks", 0)))),
+                         dtype=np.int64).reshape(-1, 2)
+    except (TypeError, ValueError) as exc:
+        raise OutputError(f"{f.filename}: damaged root attribute segments ({exc})") from None
     kept = old[old[:, 0] < step]
     f.attrs.update(attrs)
     f.attrs["segments"] = np.vstack([kept, [[step, int(attrs["n_ranks"])]]]).astype(np.int64)
