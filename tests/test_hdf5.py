@@ -50,3 +50,15 @@ def test_resume_records_segments_also_in_a_file_without_them(tmp_path):
         attrs = read_attrs(path)
         assert attrs["segments"].tolist() == expect and attrs["config"] == f"at {step}"
         assert attrs["n_ranks"] == 1
+
+
+def test_a_failed_open_names_the_operating_systems_reason(tmp_path):
+    """MPI-IO reports MPI_ERR_OTHER or the like; the message adds the cause."""
+    import pytest
+
+    from psph.errors import OutputError
+    from psph.io.hdf5 import open_parallel
+    with pytest.raises(OutputError, match="the folder says: No such file or directory"):
+        open_parallel(tmp_path / "missing" / "r.h5", "w", MPI.COMM_SELF)
+    with pytest.raises(OutputError, match="; no such file"):
+        open_parallel(tmp_path / "absent.h5", "r", MPI.COMM_SELF)

@@ -42,7 +42,22 @@ def open_parallel(path: str | Path, mode: str, mpi_comm: Any) -> h5py.File:
     try:
         return h5py.File(str(path), mode, driver="mpio", comm=mpi_comm)
     except (OSError, BlockingIOError) as exc:
-        raise OutputError(f"cannot open {path} ({mode}): {exc}") from None
+        raise OutputError(f"cannot open {path} ({mode}): {exc}{_os_reason(Path(path), mode)}") from None
+
+
+def _os_reason(path: Path, mode: str) -> str:
+    """What the operating system says about writing ``path``: MPI-IO's
+    errors (e.g. MPI_ERR_OTHER) do not name the cause."""
+    if mode == "r":
+        return "" if path.is_file() else "; no such file"
+    probe = path.with_name(f".{path.name}.probe{os.getpid()}")  # one per rank: they race
+    try:
+        with open(probe, "a"):
+            pass
+        probe.unlink()
+    except OSError as exc:
+        return f"; the folder says: {exc.strerror or exc}"
+    return ""
 
 
 class ResultWriter:
