@@ -2,6 +2,7 @@
 its checkpoint, on the same or another rank count, equals the uninterrupted
 run bit for bit (every frame, the diagnostics and the body history).
 Launches psph (and mpirun) itself."""
+import re
 import shutil
 import tomllib
 
@@ -230,10 +231,15 @@ def test_wall_clock_checkpoints(tmp_path):
     """output.checkpoint_seconds: checkpoints by wall time, agreed over the
     ranks (2 here), and the newest one continues to the same end."""
     out = tmp_path / "wall"
-    # 1500 steps take about 3 s here: about 12 checkpoints, and 3 even on a machine 4x faster
+    # the interval from this machine's own pace: a first run's loop time / 12
+    # gives about 12 checkpoints (at least 3 even if the pace varies 4x)
+    first = run_psph(["hydrostatic", "--max-steps", "1500", "--out", str(tmp_path / "pace")],
+                     ranks=2, timeout=600)
+    assert first.returncode == 0, first.stderr[-3000:]
+    loop_seconds = float(re.search(r"particles, ([0-9.]+) s wall", first.stdout).group(1))
     psph_ok(["hydrostatic", "--max-steps", "1500", "--out", str(out),
-             "--set", "output.checkpoint_seconds=0.25", "--set", "output.checkpoint_keep=100"],
-            ranks=2)
+             "--set", f"output.checkpoint_seconds={loop_seconds / 12:.4g}",
+             "--set", "output.checkpoint_keep=100"], ranks=2)
     steps = [int(p.stem.split("_")[1]) for p in list_checkpoints(out / "checkpoints")]
     assert len(steps) >= 3 and steps[-1] == 1500, steps  # several during the run, one at the end
     middle = out / "checkpoints" / f"step_{steps[len(steps) // 2]:08d}.h5"
