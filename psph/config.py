@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from psph.errors import ConfigError
+from psph.physics.support import support_layers
 
 
 def _spec(default: Any, *, gt: float | None = None, ge: float | None = None,
@@ -340,7 +341,7 @@ def _check_wall_layers(n: NumericsConfig) -> None:
     """Walls thinner than the kernel support 2h leave the fluid particles
     near them with a truncated kernel sum (Adami et al. 2012, sec. 2.3: the
     dummy layers fill the support), so they are refused."""
-    needed = math.ceil(2.0 * n.h_factor - 1e-9)
+    needed = support_layers(n.h_factor)
     if 0 < n.wall_layers < needed:
         raise ConfigError(f"numerics.wall_layers = {n.wall_layers}: the walls must cover the kernel "
                           f"support 2h = {2.0 * n.h_factor:g} dx (numerics.h_factor = {n.h_factor:g}), "
@@ -352,7 +353,7 @@ def max_particles(cfg: Config) -> float:
     the lattice sites of the tank interior (water, bodies) and of its wall
     layers (by default enough to cover the kernel support 2h)."""
     t, n = cfg.tank, cfg.numerics
-    layers = n.wall_layers or math.ceil(2 * n.h_factor)
+    layers = n.wall_layers or support_layers(n.h_factor)
     return (t.width / n.dx + 2 * layers) * (t.height / n.dx + layers)
 
 

@@ -6,7 +6,6 @@ one rank (the file system is shared); the caller wraps it in
 """
 from __future__ import annotations
 
-import os
 import shutil
 import sys
 from pathlib import Path
@@ -14,6 +13,7 @@ from pathlib import Path
 from psph.config import Config
 from psph.errors import ConfigError, OutputError
 from psph.io.checkpoint import checkpoint_step, list_checkpoints, read_checkpoint_attrs
+from psph.io.hdf5 import write_refusal
 
 
 def refuse_earlier_checkpoints(out_dir: Path) -> None:
@@ -51,13 +51,9 @@ def make_output_folder(out_dir: Path) -> None:
     except OSError as exc:  # e.g. a parent folder that may not be searched
         raise ConfigError(f"output folder {out_dir} (--out): cannot create it "
                           f"({exc.strerror or exc})") from None
-    probe = out_dir / f".psph_write_test_{os.getpid()}"
-    try:  # os.access says yes to root even where the file system says no
-        probe.touch()
-        probe.unlink()
-    except OSError as exc:
-        raise ConfigError(f"output folder {out_dir} (--out): cannot write in it "
-                          f"({exc.strerror or exc})") from None
+    refusal = write_refusal(out_dir)
+    if refusal:
+        raise ConfigError(f"output folder {out_dir} (--out): cannot write in it ({refusal})")
     if (out_dir / "result.h5").is_dir():
         raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'result.h5'} is a folder")
     if (out_dir / "checkpoints").exists() and not (out_dir / "checkpoints").is_dir():
@@ -88,13 +84,14 @@ def check_restart(cfg: Config, checkpoint: Path, out_dir: Path, step: int, t: fl
     if t >= run.end_time - 1e-12 * max(1.0, run.end_time):  # the time loop's own tolerance
         raise ConfigError(f"--restart {checkpoint}: run.end_time = {run.end_time:g} s is not beyond "
                           f"the checkpoint's time {t:.6g} s (give a later --end-time)")
-    later = [c for c in list_checkpoints(out_dir / "checkpoints") if checkpoint_step(c) > step]
+    present = list_checkpoints(out_dir / "checkpoints")
+    later = [c for c in present if checkpoint_step(c) > step]
     if later:
         raise ConfigError(f"--restart {checkpoint}: {out_dir} holds later checkpoints (up to "
                           f"{later[-1].name}); continuing here from step {step} would discard "
                           f"their output.  Restart from {later[-1]}, or continue from this one "
                           f"into another folder (--out), or remove the later checkpoints")
-    for c in list_checkpoints(out_dir / "checkpoints"):
+    for c in present:
         if c.resolve() != checkpoint.resolve() and _run_id_of(c) != run_id:
             raise ConfigError(f"--restart {checkpoint}: {out_dir / 'checkpoints'} holds checkpoints "
                               f"of another run ({c.name}), which this run's pruning would delete; "

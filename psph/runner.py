@@ -26,7 +26,7 @@ from psph.parallel.comm import Comm
 from psph.parallel.domain import StripDomain
 from psph.parallel.halo import redistribute_by_gid
 from psph.physics.fluid import FLUID, eos_pressure
-from psph.physics.kernels import SUPPORT_FACTOR
+from psph.physics.support import SUPPORT_FACTOR
 from psph.physics.neighbours import REACH, Lattice
 from psph.physics.warmup import compile_kernels
 from psph.restart import LastGood, Schedule, Snapshot

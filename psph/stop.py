@@ -35,19 +35,22 @@ class StopRequest:
     time loop the same instance."""
 
     def __init__(self) -> None:
-        self.signal_name: str | None = None
         self._first: tuple[int, float] | None = None  # (signal, monotonic time)
         self._previous: dict[int, object] = {}
         self._depth = 0
 
     @property
     def requested(self) -> bool:
-        return self.signal_name is not None
+        return self._first is not None
+
+    @property
+    def signal_name(self) -> str | None:
+        """The name of the signal that requested the stop (None: none yet)."""
+        return signal.Signals(self._first[0]).name if self._first else None
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         now = time.monotonic()
         if self._first is None:
-            self.signal_name = signal.Signals(signum).name
             self._first = (signum, now)
             return
         if self._first[0] == signum and now - self._first[1] < DUPLICATE_SECONDS:

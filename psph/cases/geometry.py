@@ -8,7 +8,6 @@ spacing from the first fluid particles (DESIGN section 3).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,7 +15,7 @@ import numpy as np
 from psph.config import Config
 from psph.particles import Particles
 from psph.physics.fluid import FLUID, WALL
-from psph.physics.kernels import SUPPORT_FACTOR
+from psph.physics.support import support_layers
 
 
 @dataclass(frozen=True)
@@ -34,7 +33,7 @@ def wall_layers(cfg: Config) -> int:
     """Enough dummy layers to cover the kernel support (or the configured number)."""
     if cfg.numerics.wall_layers > 0:
         return cfg.numerics.wall_layers
-    return math.ceil(SUPPORT_FACTOR * cfg.numerics.h_factor - 1e-9)
+    return support_layers(cfg.numerics.h_factor)
 
 
 def _centres(lo: float, hi: float, dx: float) -> np.ndarray:

@@ -50,14 +50,22 @@ def _os_reason(path: Path, mode: str) -> str:
     errors (e.g. MPI_ERR_OTHER) do not name the cause."""
     if mode == "r":
         return "" if path.is_file() else "; no such file"
-    probe = path.with_name(f".{path.name}.probe{os.getpid()}")  # one per rank: they race
+    refusal = write_refusal(path.parent)
+    return f"; the folder says: {refusal}" if refusal else ""
+
+
+def write_refusal(folder: Path) -> str | None:
+    """Why a file cannot be created in ``folder`` (None if it can): a probe
+    file is written and removed, as os.access says yes to root even where
+    the file system says no.  The probe is named per process (ranks race)."""
+    probe = folder / f".psph_write_test_{os.getpid()}"
     try:
         with open(probe, "a"):
             pass
         probe.unlink()
     except OSError as exc:
-        return f"; the folder says: {exc.strerror or exc}"
-    return ""
+        return str(exc.strerror or exc)
+    return None
 
 
 class ResultWriter:

@@ -16,10 +16,10 @@ import math
 import numpy as np
 from numba import njit
 
+
 WENDLAND_C2 = 0
 CUBIC_SPLINE = 1
 KERNEL_IDS = {"wendland": WENDLAND_C2, "cubic": CUBIC_SPLINE}
-SUPPORT_FACTOR = 2.0  # support radius = 2 h for both kernels
 
 
 @njit(cache=True)
