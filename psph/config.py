@@ -294,7 +294,25 @@ def _build_section(name: str, cls: type, values: Mapping[str, Any]) -> Any:
 MAX_FRAMES = 100_000  # frames per run: each is a full copy of the particles
 
 
+# Sections that a single case reads: any other case would ignore them without a word.
+CASE_SECTIONS: dict[str, str] = {"body": "floating_body", "gate": "dam_break"}
+
+
+def _check_case_sections(cfg: Config) -> None:
+    """Refuse a value (other than the default) in a section the case ignores."""
+    for name, owner in CASE_SECTIONS.items():
+        if cfg.case == owner:
+            continue
+        given, default = getattr(cfg, name), SECTIONS[name]()
+        for f in dataclasses.fields(given):
+            value = getattr(given, f.name)
+            if value != getattr(default, f.name):
+                raise ConfigError(f"{name}.{f.name} = {show(value)}: [{name}] applies to case "
+                                  f"'{owner}' only, and case '{cfg.case}' would ignore it")
+
+
 def _check_consistency(cfg: Config) -> None:
+    _check_case_sections(cfg)
     t, dx = cfg.tank, cfg.numerics.dx
     if t.water_width > t.width:
         raise ConfigError(f"tank.water_width = {t.water_width} exceeds tank.width = {t.width}")

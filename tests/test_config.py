@@ -93,6 +93,32 @@ def test_bad_values_name_key_and_allowed(sections, words):
         assert w in str(err.value)
 
 
+@pytest.mark.parametrize("case, sections, words", [
+    ("dam_break", {"body": {"mass": 100.0}}, ["body.mass = 100.0", "'floating_body' only", "'dam_break'"]),
+    ("hydrostatic", {"body": {"fixed": True}}, ["body.fixed = True", "'floating_body' only"]),
+    ("hydrostatic", {"gate": {"speed": 1.0}}, ["gate.speed = 1.0", "'dam_break' only", "'hydrostatic'"]),
+    ("floating_body", {"gate": {"speed": 1.0}}, ["gate.speed = 1.0", "'dam_break' only"]),
+])
+def test_section_of_another_case_is_refused(case, sections, words):
+    """A value the case would ignore is an error, not a silent no-op."""
+    with pytest.raises(ConfigError) as err:
+        build_config(raw(case, **sections), cases.names())
+    for w in words:
+        assert w in str(err.value)
+
+
+@pytest.mark.parametrize("case, sections", [
+    ("dam_break", {"gate": {"speed": 1.0}}),
+    ("floating_body", {"body": {"mass": 150.0}}),
+    ("dam_break", {"body": {"mass": 160.0}}),  # the default, said explicitly
+    ("hydrostatic", {"gate": {"speed": 0.0}}),
+])
+def test_section_values_a_case_reads_or_defaults_are_accepted(case, sections):
+    (name, values), = sections.items()
+    (key, value), = values.items()
+    assert getattr(getattr(build_config(raw(case, **sections), cases.names()), name), key) == value
+
+
 def test_unknown_case_names_the_choices():
     with pytest.raises(ConfigError) as err:
         cfg_of("dam_brake")
