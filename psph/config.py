@@ -294,25 +294,44 @@ def _build_section(name: str, cls: type, values: Mapping[str, Any]) -> Any:
 MAX_FRAMES = 100_000  # frames per run: each is a full copy of the particles
 
 
-# Sections that a single case reads: any other case would ignore them without a word.
-CASE_SECTIONS: dict[str, str] = {"body": "floating_body", "gate": "dam_break"}
+# Settings read only when another setting has one of some values; a value
+# other than the default anywhere else would be ignored without a word.
+# Keys are "section" (all its keys) or "section.key"; values name the
+# selecting setting ("case" or "section.key") and the values that read it.
+READ_ONLY_WHEN: dict[str, tuple[str, tuple[Any, ...]]] = {
+    "body": ("case", ("floating_body",)),
+    "gate": ("case", ("dam_break",)),
+    "density.every": ("density.correction", ("paei", "shepard")),
+    "density.paei_half_width": ("density.correction", ("paei",)),
+    "density.paei_boundary": ("density.correction", ("paei",)),
+    "density.delta": ("density.correction", ("delta",)),
+    "fluid.c0_factor": ("fluid.c0", (0.0,)),  # c0 > 0 is used as given
+}
 
 
-def _check_case_sections(cfg: Config) -> None:
-    """Refuse a value (other than the default) in a section the case ignores."""
-    for name, owner in CASE_SECTIONS.items():
-        if cfg.case == owner:
+def _setting(cfg: Config, name: str) -> Any:
+    section, _, key = name.partition(".")
+    return getattr(getattr(cfg, section), key) if key else getattr(cfg, section)
+
+
+def _check_unread_settings(cfg: Config) -> None:
+    """Refuse a value (other than the default) that this configuration would not read."""
+    for name, (selector, reading) in READ_ONLY_WHEN.items():
+        chosen = _setting(cfg, selector)
+        if chosen in reading:
             continue
-        given, default = getattr(cfg, name), SECTIONS[name]()
-        for f in dataclasses.fields(given):
-            value = getattr(given, f.name)
-            if value != getattr(default, f.name):
-                raise ConfigError(f"{name}.{f.name} = {show(value)}: [{name}] applies to case "
-                                  f"'{owner}' only, and case '{cfg.case}' would ignore it")
+        section, _, only = name.partition(".")
+        given, default = getattr(cfg, section), SECTIONS[section]()
+        for key in (only,) if only else [f.name for f in dataclasses.fields(given)]:
+            value = getattr(given, key)
+            if value != getattr(default, key):
+                wanted = " or ".join(show(v) for v in reading)
+                raise ConfigError(f"{section}.{key} = {show(value)} is read only with {selector} = {wanted}, "
+                                  f"and {selector} = {show(chosen)} would ignore it")
 
 
 def _check_consistency(cfg: Config) -> None:
-    _check_case_sections(cfg)
+    _check_unread_settings(cfg)
     t, dx = cfg.tank, cfg.numerics.dx
     if t.water_width > t.width:
         raise ConfigError(f"tank.water_width = {t.water_width} exceeds tank.width = {t.width}")

@@ -94,29 +94,49 @@ def test_bad_values_name_key_and_allowed(sections, words):
 
 
 @pytest.mark.parametrize("case, sections, words", [
-    ("dam_break", {"body": {"mass": 100.0}}, ["body.mass = 100.0", "'floating_body' only", "'dam_break'"]),
-    ("hydrostatic", {"body": {"fixed": True}}, ["body.fixed = True", "'floating_body' only"]),
-    ("hydrostatic", {"gate": {"speed": 1.0}}, ["gate.speed = 1.0", "'dam_break' only", "'hydrostatic'"]),
-    ("floating_body", {"gate": {"speed": 1.0}}, ["gate.speed = 1.0", "'dam_break' only"]),
+    ("dam_break", {"body": {"mass": 100.0}},
+     ["body.mass = 100.0", "only with case = 'floating_body'", "case = 'dam_break' would ignore it"]),
+    ("hydrostatic", {"body": {"fixed": True}}, ["body.fixed = True", "case = 'floating_body'"]),
+    ("hydrostatic", {"gate": {"speed": 1.0}}, ["gate.speed = 1.0", "case = 'dam_break'", "'hydrostatic'"]),
+    ("floating_body", {"gate": {"speed": 1.0}}, ["gate.speed = 1.0", "case = 'dam_break'"]),
+    ("dam_break", {"density": {"delta": 0.2}},
+     ["density.delta = 0.2", "density.correction = 'delta'", "density.correction = 'paei' would ignore"]),
+    ("dam_break", {"density": {"correction": "delta", "every": 5}},
+     ["density.every = 5", "density.correction = 'paei' or 'shepard'"]),
+    ("dam_break", {"density": {"correction": "shepard", "paei_half_width": 2.0}},
+     ["density.paei_half_width = 2.0", "density.correction = 'paei'", "'shepard' would ignore"]),
+    ("hydrostatic", {"density": {"correction": "none", "paei_boundary": False}},
+     ["density.paei_boundary = False", "density.correction = 'paei'"]),
+    ("hydrostatic", {"fluid": {"c0": 40.0, "c0_factor": 12.0}},
+     ["fluid.c0_factor = 12.0", "fluid.c0 = 0.0", "fluid.c0 = 40.0 would ignore"]),
 ])
-def test_section_of_another_case_is_refused(case, sections, words):
-    """A value the case would ignore is an error, not a silent no-op."""
+def test_setting_the_configuration_would_not_read_is_refused(case, sections, words):
+    """A value the run would ignore is an error, not a silent no-op."""
     with pytest.raises(ConfigError) as err:
         build_config(raw(case, **sections), cases.names())
     for w in words:
         assert w in str(err.value)
 
 
-@pytest.mark.parametrize("case, sections", [
-    ("dam_break", {"gate": {"speed": 1.0}}),
-    ("floating_body", {"body": {"mass": 150.0}}),
-    ("dam_break", {"body": {"mass": 160.0}}),  # the default, said explicitly
-    ("hydrostatic", {"gate": {"speed": 0.0}}),
+@pytest.mark.parametrize("case, section, key, value", [
+    ("dam_break", "gate", "speed", 1.0),
+    ("floating_body", "body", "mass", 150.0),
+    ("dam_break", "body", "mass", 160.0),  # the default, said explicitly
+    ("hydrostatic", "gate", "speed", 0.0),
+    ("dam_break", "density", "every", 20),  # paei reads it
+    ("dam_break", "density", "paei_half_width", 2.0),
+    ("hydrostatic", "fluid", "c0_factor", 12.0),  # read, as fluid.c0 = 0
 ])
-def test_section_values_a_case_reads_or_defaults_are_accepted(case, sections):
-    (name, values), = sections.items()
-    (key, value), = values.items()
-    assert getattr(getattr(build_config(raw(case, **sections), cases.names()), name), key) == value
+def test_settings_the_configuration_reads_are_accepted(case, section, key, value):
+    cfg = build_config(raw(case, **{section: {key: value}}), cases.names())
+    assert getattr(getattr(cfg, section), key) == value
+
+
+def test_shepard_and_delta_read_their_settings():
+    cfg = build_config(raw(density={"correction": "shepard", "every": 20}), cases.names())
+    assert cfg.density.every == 20
+    cfg = build_config(raw(density={"correction": "delta", "delta": 0.05}), cases.names())
+    assert cfg.density.delta == 0.05
 
 
 def test_unknown_case_names_the_choices():
