@@ -2,6 +2,7 @@
 scripts work on any result file without the solver installed."""
 from __future__ import annotations
 
+import sys
 import tomllib
 from pathlib import Path
 from typing import Iterator
@@ -24,6 +25,50 @@ def study_arguments(description: str, doc_name: str) -> tuple[Path, Path]:
     ap.add_argument("--doc", default=str(HERE.parent / "docs" / doc_name))
     args = ap.parse_args()
     return Path(args.study), Path(args.doc)
+
+
+def fail(message: str) -> None:
+    """Stop the script on bad input: one line on stderr, exit code 2 (as psph's CLI)."""
+    print(f"{Path(sys.argv[0]).name}: error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def checked_result(path: str | Path, cases: tuple[str, ...] = ()) -> Path:
+    """``path`` as a Path once it is known to be a psph result file (of one of
+    ``cases``, when given); otherwise :func:`fail` names what is wrong."""
+    p = Path(path)
+    if not p.is_file():
+        fail(f"{p}: no such file")
+    try:
+        with h5py.File(str(p), "r") as f:
+            complete = "config" in f.attrs and "frames" in f
+            case = f.attrs.get("case", "")
+    except OSError as exc:  # h5py's message, e.g. "file signature not found"
+        fail(f"{p}: not a readable HDF5 file ({str(exc).splitlines()[0]})")
+    if not complete:
+        fail(f"{p}: not a psph result file (no config attribute or no /frames)")
+    case = case.decode() if isinstance(case, bytes) else str(case)
+    if cases and case not in cases:
+        fail(f"{p}: a result of case '{case}'; this script reads case {' or '.join(map(repr, cases))}")
+    return p
+
+
+def read_tx_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """(T, X) of a CSV file: '#' comment lines, the header T,X, then rows of two numbers."""
+    p = Path(path)
+    if not p.is_file():
+        fail(f"{p}: no such file")
+    rows = [line.strip() for line in p.read_text().splitlines()
+            if line.strip() and not line.lstrip().startswith("#")]
+    if not rows or rows[0].replace(" ", "") != "T,X":
+        fail(f"{p}: expected a CSV with the header T,X")
+    try:
+        arr = np.array([[float(v) for v in r.split(",")] for r in rows[1:]], dtype=float)
+    except ValueError as exc:
+        fail(f"{p}: {exc}")
+    if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] != 2:
+        fail(f"{p}: expected rows of two numbers T,X below the header")
+    return arr[:, 0], arr[:, 1]
 
 
 def read_config(path: str | Path) -> dict:

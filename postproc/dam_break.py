@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import REFERENCE_DAM_BREAK, frames, read_config, savefig  # noqa: E402
+from common import REFERENCE_DAM_BREAK, checked_result, frames, read_config, read_tx_csv, savefig  # noqa: E402
 
 
 def front_position(x: np.ndarray, dx: float, min_depth: int = 1) -> float:
@@ -64,13 +64,8 @@ def surge_front(path: str | Path, min_depth: int = 1) -> tuple[np.ndarray, np.nd
 
 
 def reference(path: str | Path = REFERENCE_DAM_BREAK) -> tuple[np.ndarray, np.ndarray]:
-    rows = []
-    for line in Path(path).read_text().splitlines():
-        line = line.strip()
-        if line and not line.startswith("#") and not line.startswith("T"):
-            rows.append([float(v) for v in line.split(",")])
-    arr = np.array(rows)
-    return arr[:, 0], arr[:, 1]
+    """(T, X) of the reference front (default: Koshizuka & Oka 1996)."""
+    return read_tx_csv(path)
 
 
 def max_deviation(T: np.ndarray, X: np.ndarray, tmax: float = 2.7,
@@ -124,14 +119,12 @@ def main() -> None:
     ap.add_argument("--reference", default=str(REFERENCE_DAM_BREAK),
                     help="T,X CSV of the reference front (default: Koshizuka & Oka 1996)")
     args = ap.parse_args()
-    res = Path(args.result)
-    if not Path(args.reference).is_file():
-        raise SystemExit(f"--reference {args.reference}: no such file")
+    res = checked_result(args.result, ("dam_break",))
+    rt, rx = reference(args.reference)
     T, X = surge_front(res)
     csv = Path(args.csv) if args.csv else res.with_name("surge_front.csv")
     np.savetxt(csv, np.stack([T, X], axis=1), delimiter=",", header="T,X", comments="")
     print(f"wrote {csv}")
-    rt, rx = reference(args.reference)
     dev, at = max_deviation(T, X, args.tmax, (rt, rx))
     print(f"max |X - X_ref| for T <= {args.tmax}: {dev:.4f} (at T = {at:.3f})")
     cfg = read_config(res)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import read_config, savefig, series  # noqa: E402
+from common import checked_result, read_config, savefig, series  # noqa: E402
 
 
 def exact_equilibrium(cfg: dict):
@@ -57,6 +57,7 @@ def main() -> None:
     ap.add_argument("result")
     ap.add_argument("--png", default=None)
     args = ap.parse_args()
+    args.result = checked_result(args.result, ("floating_body",))
     e = final_errors(args.result)
     print(f"exact equilibrium: heel {e['exact_theta_deg']:.3f} deg, CG height {e['exact_yg']:.5f} m")
     print(f"at t = {e['time']:.3f} s: heel error {e['theta_err_deg']:+.3f} deg, CG height error "

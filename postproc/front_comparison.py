@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import savefig  # noqa: E402
+from common import checked_result, fail, read_tx_csv, savefig  # noqa: E402
 from dam_break import best_time_shift, max_deviation, reference, surge_front  # noqa: E402
 
 SPEED_WINDOW = (1.537, 2.719)  # reference points between which the front speed is taken
@@ -31,13 +31,8 @@ def read_front(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """(T, X) of a psph result file or of a T,X CSV file."""
     path = Path(path)
     if path.suffix == ".h5":
-        return surge_front(path)
-    rows = [line for line in path.read_text().splitlines()
-            if line.strip() and not line.startswith("#")]
-    if not rows or rows[0].replace(" ", "") != "T,X":
-        raise SystemExit(f"{path}: expected a CSV with the header T,X")
-    arr = np.array([[float(v) for v in r.split(",")] for r in rows[1:]])
-    return arr[:, 0], arr[:, 1]
+        return surge_front(checked_result(path, ("dam_break",)))
+    return read_tx_csv(path)
 
 
 def front_speed(T: np.ndarray, X: np.ndarray, window: tuple[float, float] = SPEED_WINDOW
@@ -55,22 +50,22 @@ def main() -> None:
     ap.add_argument("--tmax", type=float, default=2.7)
     args = ap.parse_args()
     ref = reference()
+    fronts = []
+    for spec in args.runs:  # all read before any output: a bad one stops the script at once
+        label, sep, path = spec.partition("=")
+        if not sep:
+            fail(f"{spec}: expected LABEL=PATH")
+        fronts.append((label, *read_front(path)))
     print("| run | max deviation, T <= %g | at T | dX/dT, T = %.3f-%.3f | after the best delay |"
           % (args.tmax, *SPEED_WINDOW))
     print("|---|---|---|---|---|")
     print(f"| Koshizuka & Oka data | | | {front_speed(*ref):.2f} | |")
-    fronts = []
-    for spec in args.runs:
-        label, sep, path = spec.partition("=")
-        if not sep:
-            raise SystemExit(f"{spec}: expected LABEL=PATH")
-        T, X = read_front(path)
+    for label, T, X in fronts:
         dev, at = max_deviation(T, X, args.tmax, ref)
         shift, shifted = best_time_shift(T, X, args.tmax, ref)
         speed = (f"{front_speed(T, X):.2f}" if T.max() >= SPEED_WINDOW[1]
                  else f"(run ends at T = {T.max():.2f})")
         print(f"| {label} | {dev:.3f} a | {at:.3f} | {speed} | {shifted:.3f} a (dT = {shift:.3f}) |")
-        fronts.append((label, T, X))
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import frame_at, frames, read_config, savefig  # noqa: E402
+from common import checked_result, frame_at, frames, read_config, savefig  # noqa: E402
 
 
 def pressure_errors(path: str | Path, time: float | None = None) -> dict:
@@ -40,7 +40,7 @@ def main() -> None:
     ap.add_argument("--png", default=None)
     ap.add_argument("--time", type=float, default=None)
     args = ap.parse_args()
-    e = pressure_errors(args.result, args.time)
+    e = pressure_errors(checked_result(args.result, ("hydrostatic",)), args.time)
     print(f"t = {e['time']:.4g} s: |p - rho0 g (H - y)| / (rho0 g H): mean {e['mean_abs']:.4f}, "
           f"RMS {e['rms']:.4f}, max {e['max']:.4f}")
     import matplotlib

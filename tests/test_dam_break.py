@@ -116,8 +116,9 @@ def test_front_comparison_reads_csv_fronts_and_their_speed(tmp_path):
     assert front_speed(rt, rx) == pytest.approx(chord, rel=1e-12)
     bad = tmp_path / "bad.csv"
     bad.write_text("1,2\n")
-    with pytest.raises(SystemExit, match="header T,X"):
+    with pytest.raises(SystemExit) as stop:
         read_front(bad)
+    assert stop.value.code == 2  # the message is in tests/test_postproc_input.py
 
 
 def test_another_reference_front_reads_back_as_written(tmp_path):

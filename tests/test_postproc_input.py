@@ -1,0 +1,77 @@
+"""postproc/ on bad input: a missing file, a file that is not HDF5 or not a
+psph result, a result of another case, or a malformed T,X CSV stops the
+script with one line on stderr naming the file and the problem, and exit
+code 2 (as psph's own CLI), never a traceback."""
+import subprocess
+import sys
+
+import h5py
+import pytest
+
+from common import checked_result, read_tx_csv  # postproc/
+from conftest import ROOT
+
+
+def result_like(path, case="dam_break", config=True, frames=True):
+    """An HDF5 file with the root attributes and groups a result has."""
+    with h5py.File(path, "w") as f:
+        f.attrs["case"] = case
+        if config:
+            f.attrs["config"] = f'case = "{case}"\n'
+        if frames:
+            f.create_group("frames")
+    return path
+
+
+def stopped(capsys, call, *args):
+    with pytest.raises(SystemExit) as stop:
+        call(*args)
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and len(err.strip().splitlines()) == 1
+    return err
+
+
+def test_a_result_of_the_asked_case_passes(tmp_path):
+    path = result_like(tmp_path / "r.h5")
+    assert checked_result(path, ("dam_break",)) == path
+    assert checked_result(path) == path  # any case
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda p: p, ["no such file"]),
+    (lambda p: p.write_text("not hdf5") and p, ["not a readable HDF5 file", "signature"]),
+    (lambda p: result_like(p, config=False), ["not a psph result file"]),
+    (lambda p: result_like(p, frames=False), ["not a psph result file"]),
+    (lambda p: result_like(p, case="hydrostatic"), ["case 'hydrostatic'", "reads case 'dam_break'"]),
+])
+def test_a_bad_result_file_is_one_line_exit_2(tmp_path, capsys, make, words):
+    path = tmp_path / "r.h5"
+    make(path)
+    err = stopped(capsys, checked_result, path, ("dam_break",))
+    for w in [str(path)] + words:
+        assert w in err
+
+
+@pytest.mark.parametrize("text, words", [
+    ("1,2\n", ["header T,X"]),
+    ("T,X\n", ["rows of two numbers"]),
+    ("T,X\n1,a\n", ["'a'"]),
+    ("T,X\n1,2,3\n", ["rows of two numbers"]),
+])
+def test_a_malformed_front_csv_is_one_line_exit_2(tmp_path, capsys, text, words):
+    path = tmp_path / "front.csv"
+    path.write_text(text)
+    err = stopped(capsys, read_tx_csv, path)
+    for w in [str(path)] + words:
+        assert w in err
+
+
+@pytest.mark.parametrize("script, case", [("dam_break", "hydrostatic"), ("hydrostatic", "floating_body"),
+                                          ("floating_body", "dam_break")])
+def test_each_script_refuses_a_result_of_another_case(tmp_path, script, case):
+    path = result_like(tmp_path / "r.h5", case=case)
+    p = subprocess.run([sys.executable, str(ROOT / "postproc" / f"{script}.py"), str(path)],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert p.stderr.strip() == (f"{script}.py: error: {path}: a result of case '{case}'; "
+                                f"this script reads case '{script}'")
