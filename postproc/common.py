@@ -24,7 +24,10 @@ def study_arguments(description: str, doc_name: str) -> tuple[Path, Path]:
     ap.add_argument("study")
     ap.add_argument("--doc", default=str(HERE.parent / "docs" / doc_name))
     args = ap.parse_args()
-    return Path(args.study), Path(args.doc)
+    study = Path(args.study)
+    if not any(study.glob("*/result.h5")):  # or the document would be rewritten empty
+        fail(f"{study}: no study results (*/result.h5) in it; the study's run/ script makes them")
+    return study, Path(args.doc)
 
 
 def fail(message: str) -> None:

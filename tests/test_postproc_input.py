@@ -75,3 +75,22 @@ def test_each_script_refuses_a_result_of_another_case(tmp_path, script, case):
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert p.stderr.strip() == (f"{script}.py: error: {path}: a result of case '{case}'; "
                                 f"this script reads case '{script}'")
+
+
+@pytest.mark.parametrize("script, case", [("compare_density", "floating_body"),
+                                          ("floating_body_study", "dam_break")])
+def test_a_study_script_leaves_its_document_alone_on_bad_input(tmp_path, script, case):
+    """A study folder with no results, or with a result of another case, is
+    refused before the document (by default one under docs/) is rewritten."""
+    doc = tmp_path / "doc.md"
+    study = tmp_path / "study"
+    study.mkdir()
+    cmd = [sys.executable, str(ROOT / "postproc" / f"{script}.py"), str(study), "--doc", str(doc)]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "no study results" in p.stderr and not doc.exists()
+    prefix = "hydro_" if script == "compare_density" else ""
+    (study / f"{prefix}run").mkdir()
+    result_like(study / f"{prefix}run" / "result.h5", case=case)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and f"a result of case '{case}'" in p.stderr and not doc.exists()
+    assert "Traceback" not in p.stderr
