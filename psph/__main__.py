@@ -63,7 +63,7 @@ def make_parser(show_help: bool = True) -> argparse.ArgumentParser:
 def _run(argv: list[str] | None, comm, stop) -> int:
     from psph import cases
     from psph.cli_config import config_from_args
-    from psph.config import to_toml
+    from psph.config_text import to_toml
     from psph.parallel.comm import abort_on_error
     from psph.runner import run_case
 

@@ -6,7 +6,8 @@ import tomllib
 from pathlib import Path
 
 from psph import cases
-from psph.config import Config, build_config, merge, parse_override, printable, read_toml_file, show
+from psph.config import Config, build_config, merge, printable, show
+from psph.config_text import parse_override, read_toml_file
 from psph.errors import ConfigError
 
 

@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 
 import psph
-from psph.config import Config, to_toml
+from psph.config import Config
+from psph.config_text import to_toml
 from psph.errors import OutputError
 from psph.io.checkpoint import checkpoint_name, prune_checkpoints, read_checkpoint, write_checkpoint
 from psph.parallel.comm import Comm

@@ -14,7 +14,8 @@ import numpy as np
 import psph
 from psph import cases
 from psph.cases.geometry import CaseSetup
-from psph.config import Config, to_toml
+from psph.config import Config
+from psph.config_text import to_toml
 from psph import restart as restart_io
 from psph.errors import (BlowUpError, ConfigError, MigrationError, PsphError, StopRequested,
                          restart_input)

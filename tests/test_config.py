@@ -6,7 +6,8 @@ import pytest
 
 from psph import cases
 from psph.cli_config import config_from_args
-from psph.config import NumericsConfig, build_config, merge, parse_override, to_toml
+from psph.config import NumericsConfig, build_config, merge
+from psph.config_text import parse_override, to_toml
 from psph.errors import ConfigError
 from psph.__main__ import make_parser
 

@@ -26,8 +26,8 @@ import pytest
 from psph import cases
 from psph.__main__ import make_parser
 from psph.cli_config import config_from_args
-from psph.config import (MAX_CASE_FILE_BYTES, MAX_PARTICLES, SECTIONS, Config, build_config,
-                         max_particles, merge, parse_override, read_toml_file, show, to_toml)
+from psph.config import MAX_PARTICLES, SECTIONS, Config, build_config, max_particles, merge, show
+from psph.config_text import MAX_CASE_FILE_BYTES, parse_override, read_toml_file, to_toml
 from psph.errors import ConfigError
 
 from conftest import run_psph
