@@ -310,20 +310,27 @@ def _setting(cfg: Config, name: str) -> Any:
     return getattr(getattr(cfg, section), key) if key else getattr(cfg, section)
 
 
+def unread_settings(cfg: Config) -> dict[str, str]:
+    """The entries of READ_ONLY_WHEN that this configuration does not read,
+    each with the reason, e.g. ``{"gate": "read only with case = 'dam_break'"}``."""
+    out = {}
+    for name, (selector, reading) in READ_ONLY_WHEN.items():
+        if _setting(cfg, selector) not in reading:
+            out[name] = f"read only with {selector} = {' or '.join(show(v) for v in reading)}"
+    return out
+
+
 def _check_unread_settings(cfg: Config) -> None:
     """Refuse a value (other than the default) that this configuration would not read."""
-    for name, (selector, reading) in READ_ONLY_WHEN.items():
-        chosen = _setting(cfg, selector)
-        if chosen in reading:
-            continue
+    for name, why in unread_settings(cfg).items():
         section, _, only = name.partition(".")
+        selector = READ_ONLY_WHEN[name][0]
         given, default = getattr(cfg, section), SECTIONS[section]()
         for key in (only,) if only else [f.name for f in dataclasses.fields(given)]:
             value = getattr(given, key)
             if value != getattr(default, key):
-                wanted = " or ".join(show(v) for v in reading)
-                raise ConfigError(f"{section}.{key} = {show(value)} is read only with {selector} = {wanted}, "
-                                  f"and {selector} = {show(chosen)} would ignore it")
+                raise ConfigError(f"{section}.{key} = {show(value)} is {why}, and "
+                                  f"{selector} = {show(_setting(cfg, selector))} would ignore it")
 
 
 def _check_consistency(cfg: Config) -> None:

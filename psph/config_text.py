@@ -8,7 +8,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from psph.config import SECTIONS, Config, printable, show
+from psph.config import SECTIONS, Config, printable, show, unread_settings
 from psph.errors import ConfigError
 
 MAX_CASE_FILE_BYTES = 32 * 1024  # case files are a few hundred bytes
@@ -83,11 +83,17 @@ def _toml_value(v: Any) -> str:
 
 
 def to_toml(cfg: Config) -> str:
-    """The effective configuration as TOML text (read back by :func:`tomllib`)."""
+    """The effective configuration as TOML text (read back by :func:`tomllib`);
+    a comment marks each section or key that this configuration does not read."""
+    unread = unread_settings(cfg)
+
+    def note(name: str) -> str:
+        return f"  # {unread[name]}" if name in unread else ""
+
     lines = [f"case = {_toml_value(cfg.case)}"]
     for name in SECTIONS:
         section = getattr(cfg, name)
-        lines.append(f"\n[{name}]")
+        lines.append(f"\n[{name}]{note(name)}")
         for f in dataclasses.fields(section):
-            lines.append(f"{f.name} = {_toml_value(getattr(section, f.name))}")
+            lines.append(f"{f.name} = {_toml_value(getattr(section, f.name))}{note(f'{name}.{f.name}')}")
     return "\n".join(lines) + "\n"

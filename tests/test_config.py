@@ -133,6 +133,14 @@ def test_settings_the_configuration_reads_are_accepted(case, section, key, value
     assert getattr(getattr(cfg, section), key) == value
 
 
+def test_the_effective_config_marks_what_it_does_not_read():
+    text = to_toml(cfg_of("dam_break"))  # paei: density.delta unread; [body] unread
+    assert [line for line in text.splitlines() if "#" in line] == [
+        "delta = 0.1  # read only with density.correction = 'delta'",
+        "[body]  # read only with case = 'floating_body'"]
+    assert build_config(tomllib.loads(text), cases.names()) == cfg_of("dam_break")
+
+
 def test_shepard_and_delta_read_their_settings():
     cfg = build_config(raw(density={"correction": "shepard", "every": 20}), cases.names())
     assert cfg.density.every == 20
