@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import tomllib
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, NoReturn
 
 import h5py
 import numpy as np
@@ -30,7 +30,7 @@ def study_arguments(description: str, doc_name: str) -> tuple[Path, Path]:
     return study, Path(args.doc)
 
 
-def fail(message: str) -> None:
+def fail(message: str) -> NoReturn:
     """Stop the script on bad input: one line on stderr, exit code 2 (as psph's CLI)."""
     print(f"{Path(sys.argv[0]).name}: error: {message}", file=sys.stderr)
     raise SystemExit(2)
