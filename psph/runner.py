@@ -30,6 +30,7 @@ from psph.physics.fluid import FLUID, eos_pressure
 from psph.physics.support import SUPPORT_FACTOR
 from psph.physics.neighbours import REACH, Lattice
 from psph.physics.warmup import compile_kernels
+from psph.provenance import software_versions, source_revision
 from psph.restart import LastGood, Schedule, Snapshot
 from psph.solver import RunState, SolverParams, advance, initialise
 from psph.stop import StopRequest
@@ -166,8 +167,9 @@ def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path
         state, schedule = resume_state(restart, comm, dom, n_total, len(setup.bodies))
         comm.agree(lambda: check_restart(cfg, restart, out_dir, state.step, state.t,
                                          schedule.run_id) if comm.rank == 0 else None)
+        attrs = segment_attrs(cfg, comm)
         writer = comm.agree(lambda: open_for_restart(restart, result, comm, schedule,
-                                                     state.step, segment_attrs(cfg, comm)))
+                                                     state.step, attrs))
     initial_cuts = tuple(int(c) for c in dom.cuts)
     loop = TimeLoop(cfg, comm, dom, prm, writer, n_total, out_dir, schedule)
     try:
@@ -210,8 +212,11 @@ def resume_state(path: Path, comm: Comm, dom: StripDomain, n_total: int, n_bodie
 
 
 def segment_attrs(cfg: Config, comm: Comm) -> dict:
-    """Root attributes of the result file that a restart renews."""
-    return {"psph_version": psph.__version__, "config": to_toml(cfg), "n_ranks": comm.size}
+    """Root attributes of the result file that a restart renews (collective:
+    rank 0 asks git, and every rank writes the same value)."""
+    source, software = comm.bcast((source_revision(), software_versions()) if comm.rank == 0 else None)
+    return {"psph_version": psph.__version__, "source_revision": source, "software": software,
+            "config": to_toml(cfg), "n_ranks": comm.size}
 
 
 def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Schedule,

@@ -3,10 +3,11 @@
 
 Layout (DESIGN section 7):
 
-    /                 attrs: psph_version, case, config (TOML text), n_ranks,
-                      run_id, segments (K, 2): [first step, n_ranks] of each
-                      segment of the run (a fresh start, then each restart);
-                      config and n_ranks are those of the latest segment
+    /                 attrs: psph_version, source_revision, software, case,
+                      config (TOML text), n_ranks, run_id, segments (K, 2):
+                      [first step, n_ranks] of each segment of the run (a
+                      fresh start, then each restart); source_revision,
+                      software, config and n_ranks are the latest segment's
     /frames/NNNNNN/   attrs: time, step; datasets gid, kind, x (N,2), v (N,2),
                       rho, p, m, rows in ascending gid order
     /diagnostics/     time series (one dataset per quantity)

@@ -1,0 +1,68 @@
+"""Provenance in result files: the git commit of the source (marked dirty
+when tracked files differ from it, unknown outside a checkout) and the
+versions of the software that ran."""
+import subprocess
+
+import h5py
+import numba
+import numpy as np
+import pytest
+
+from psph import provenance
+from conftest import run_psph
+
+GIT_ENV = {"GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t", "GIT_COMMITTER_NAME": "t",
+           "GIT_COMMITTER_EMAIL": "t@t"}
+
+
+def git(repo, *args):
+    return subprocess.run(["git", "-C", str(repo), *args], check=True, capture_output=True,
+                          text=True, env={**GIT_ENV, "PATH": "/usr/bin:/bin"}).stdout.strip()
+
+
+@pytest.fixture
+def checkout(tmp_path, monkeypatch):
+    repo = tmp_path / "src"
+    repo.mkdir()
+    git(repo, "init", "-q")
+    (repo / "a.py").write_text("x = 1\n")
+    git(repo, "add", "a.py")
+    git(repo, "commit", "-q", "-m", "one")
+    monkeypatch.setattr(provenance, "SOURCE_ROOT", repo)
+    return repo
+
+
+def test_a_clean_checkout_gives_its_commit(checkout):
+    assert provenance.source_revision() == git(checkout, "rev-parse", "HEAD")
+
+
+def test_a_changed_tracked_file_marks_it_dirty_an_untracked_one_does_not(checkout):
+    head = git(checkout, "rev-parse", "HEAD")
+    (checkout / "new.txt").write_text("output, not source\n")
+    assert provenance.source_revision() == head
+    (checkout / "a.py").write_text("x = 2\n")
+    assert provenance.source_revision() == head + "-dirty"
+
+
+def test_outside_a_checkout_or_below_one_it_is_unknown(checkout, tmp_path, monkeypatch):
+    inner = checkout / "venv" / "site-packages"  # an installed copy inside a repository
+    inner.mkdir(parents=True)
+    for root in (tmp_path / "nowhere", inner):
+        monkeypatch.setattr(provenance, "SOURCE_ROOT", root)
+        assert provenance.source_revision() == "unknown"
+
+
+def test_software_versions_name_the_installed_packages():
+    text = provenance.software_versions()
+    assert text.startswith("python 3.")
+    for name, version in (("numpy", np.__version__), ("numba", numba.__version__),
+                          ("h5py", h5py.__version__)):
+        assert f"{name} {version}" in text
+
+
+def test_a_result_file_records_them(tmp_path):
+    p = run_psph(["hydrostatic", "--max-steps", "1", "--quiet", "--out", str(tmp_path)])
+    assert p.returncode == 0, p.stderr
+    with h5py.File(tmp_path / "result.h5", "r") as f:
+        assert f.attrs["source_revision"] == provenance.source_revision()
+        assert f.attrs["software"] == provenance.software_versions()
