@@ -119,16 +119,22 @@ def default_out(args: argparse.Namespace, case: str) -> Path:
     return Path("out") / case
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, *, exiting: bool = False) -> int:
+    """The CLI.  ``exiting``: the process ends when this returns, so MPI is
+    finalized here, inside the stop handlers, and the stop signals are
+    ignored from then on (a stop signal in the last moment must not turn a
+    finished run into a killed one: mpi4py's own MPI_Finalize and the
+    interpreter's exit run with the default actions back).  In-process
+    callers keep the default and get their previous handlers back."""
     os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
     # from here to the exit a stop signal only sets a flag: the time loop
     # checkpoints and stops; before or after the loop the run just ends
-    with StopRequest() as stop:
+    with StopRequest(ignore_after=exiting) as stop:
         from psph.parallel.comm import Comm  # mpi4py's import runs MPI_Init (~0.5 s)
 
         comm = Comm()
         try:
-            return _run(argv, comm, stop)
+            code = _run(argv, comm, stop)
         except PsphError as exc:
             # raised collectively (every rank): report once
             if comm.rank == 0:
@@ -136,12 +142,15 @@ def main(argv: list[str] | None = None) -> int:
 
                 kind = "" if isinstance(exc, StopRequested) else "error: "
                 sys.stderr.write(f"psph: {kind}{printable(str(exc))}\n")
-            return exc.exit_code
+            code = exc.exit_code
+        if exiting:  # every rank gets here (errors above are collective)
+            comm.finalize()
+        return code
 
 
 if __name__ == "__main__":
     try:
-        sys.exit(main())
+        sys.exit(main(exiting=True))
     except KeyboardInterrupt:  # Ctrl-C before the stop handlers, or a second one after
         sys.stderr.write("psph: interrupted\n")
         sys.exit(130)

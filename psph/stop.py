@@ -32,12 +32,20 @@ class StopRequest:
     elsewhere, e.g. inside a test runner's worker thread, it does nothing).
     Re-entering an active instance is a no-op, so the CLI can cover the whole
     process (a signal during set-up or final output must not kill it) and the
-    time loop the same instance."""
+    time loop the same instance.
 
-    def __init__(self) -> None:
+    With ``ignore_after=True`` the outermost exit ignores the stop signals
+    instead of putting the previous handlers back: for a process that ends
+    right after (the CLI, once MPI is finalized).  Python resets its own
+    handlers to the default action early in the interpreter's exit, before
+    the modules are torn down (tens of ms), and a stop signal then would
+    kill a job whose results are complete; an ignored signal stays ignored."""
+
+    def __init__(self, ignore_after: bool = False) -> None:
         self._first: tuple[int, float] | None = None  # (signal, monotonic time)
         self._previous: dict[int, object] = {}
         self._depth = 0
+        self._ignore_after = ignore_after
 
     @property
     def requested(self) -> bool:
@@ -70,6 +78,10 @@ class StopRequest:
     def __exit__(self, *exc: object) -> None:
         self._depth -= 1
         if self._depth == 0:
+            if self._ignore_after:  # straight from our handler to SIG_IGN: no default in between
+                for s in self._previous:
+                    signal.signal(s, signal.SIG_IGN)
+                self._previous.clear()
             self._restore()
 
     def _restore(self) -> None:

@@ -67,7 +67,10 @@ def test_sigterm_at_random_moments_then_restart(reference, tmp_path):
         out = tmp_path / f"kill{trial}"
         proc = launch([*ARGS, "--set", "output.checkpoint_every=200"], out)
         wait_for_first_step(proc)
-        delay = rng.uniform(0.0, 0.8 * loop_seconds)
+        # within the first half of the reference's loop time: runs vary by
+        # 1.6x between spells of the VM, and a signal after the loop is the
+        # business of test_a_stop_signal_after_the_run_changes_nothing
+        delay = rng.uniform(0.0, 0.5 * loop_seconds)
         time.sleep(delay)
         for pid in ranks_of(proc) if target == "ranks" else [proc.pid]:
             os.kill(pid, sig)
@@ -85,6 +88,30 @@ def test_sigterm_at_random_moments_then_restart(reference, tmp_path):
             assert res.returncode == 0, res.stderr[-3000:]
         assert_same_results(result, out / "result.h5")
     assert stopped >= 3, "the signals came too late to interrupt the runs"
+
+
+@pytest.mark.parametrize("target, sig", [("mpirun", signal.SIGUSR1), ("ranks", signal.SIGTERM)])
+def test_a_stop_signal_after_the_run_changes_nothing(tmp_path, target, sig):
+    """A stop signal that arrives once the run is done (as rank 0 prints its
+    last line: MPI_Finalize and the interpreter's exit are still to come)
+    leaves a finished run: exit code 0 and the complete result file.  Found
+    by the random test above: with Python's default actions back for the
+    interpreter's exit, such a signal killed the job (exit 138)."""
+    out = tmp_path / "late"
+    proc = launch(["hydrostatic", "--max-steps", "20", "--set", "output.interval=0.01"], out)
+    wait_for_first_step(proc)
+    pids = ranks_of(proc) if target == "ranks" else [proc.pid]
+    for line in proc.stdout:
+        if line.startswith("# done"):
+            break
+    else:
+        raise AssertionError("the run ended without its last line")
+    for pid in pids:
+        os.kill(pid, sig)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr[-3000:]
+    with h5py.File(out / "result.h5", "r") as f:
+        assert f["diagnostics"]["step"][-1] == 20
 
 
 def test_sigkill_mid_checkpoint_leaves_the_previous_one_usable(tmp_path):

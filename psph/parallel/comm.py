@@ -130,6 +130,13 @@ class Comm:
                 raise _rebuild_error(*rank_failure)
         return result  # type: ignore[return-value]
 
+    def finalize(self) -> None:
+        """MPI_Finalize now (collective), rather than in mpi4py's exit hook:
+        that hook runs after Python has put the default signal actions back,
+        so a stop signal during it would kill a job that has finished."""
+        if not MPI.Is_finalized():
+            MPI.Finalize()
+
     def abort(self, code: int) -> None:
         """Bring every rank down (MPI_Abort); a one-rank run simply exits."""
         sys.stdout.flush()
