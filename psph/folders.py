@@ -6,9 +6,14 @@ one rank (the file system is shared); the caller wraps it in
 """
 from __future__ import annotations
 
+import fcntl
+import os
 import shutil
+import socket
 import sys
+import time
 from pathlib import Path
+from typing import IO
 
 from psph.config import Config
 from psph.errors import ConfigError, OutputError
@@ -60,13 +65,58 @@ def make_output_folder(out_dir: Path) -> None:
         raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'checkpoints'} is not a folder")
 
 
-def prepare_output(out_dir: Path, fresh: bool) -> None:
-    """The output folder made ready: created and writable, and for a fresh
-    run free of an earlier run's checkpoints and blow-up dump."""
+LOCK_NAME = ".psph.lock"
+
+
+def lock_output_folder(out_dir: Path) -> IO[str] | None:
+    """An exclusive lock on ``out_dir/.psph.lock``, held while the returned
+    file stays open: a second psph run into the same folder at the same time
+    is a ConfigError naming the first, instead of two jobs writing one
+    result file (the later one truncating the earlier one's output, both
+    ending with exit 0).  flock(2) locks go with the process, also on
+    SIGKILL, so a crashed run leaves no stale lock; the file itself stays.
+    None, with a warning, on a file system without locks.  (Call on one rank.)"""
+    path = out_dir / LOCK_NAME
+    try:
+        fh = open(path, "a+")
+    except OSError as exc:
+        raise ConfigError(f"output folder {out_dir} (--out): cannot open {path} ({exc.strerror or exc})") from None
+    try:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        fh.seek(0)
+        holder = fh.read().strip() or "holder unknown"
+        fh.close()
+        raise ConfigError(f"output folder {out_dir} (--out) is in use by another psph run ({holder}); "
+                          f"wait for it to end, or choose another --out") from None
+    except OSError as exc:  # e.g. ENOLCK
+        fh.close()
+        sys.stderr.write(f"psph: warning: cannot lock {path} ({exc.strerror or exc}): another run "
+                         f"into {out_dir} at the same time would go unnoticed\n")
+        return None
+    fh.seek(0)
+    fh.truncate()
+    fh.write(f"pid {os.getpid()} on {socket.gethostname()}, since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+    fh.flush()
+    return fh
+
+
+def prepare_output(out_dir: Path, fresh: bool) -> IO[str] | None:
+    """The output folder made ready: created and writable, locked for this
+    run (:func:`lock_output_folder`; the caller closes the returned file at
+    the end), and for a fresh run free of an earlier run's checkpoints and
+    blow-up dump."""
     make_output_folder(out_dir)
-    if fresh:
-        refuse_earlier_checkpoints(out_dir)
-        remove_earlier_blowup_dump(out_dir)
+    lock = lock_output_folder(out_dir)
+    try:
+        if fresh:
+            refuse_earlier_checkpoints(out_dir)
+            remove_earlier_blowup_dump(out_dir)
+    except BaseException:
+        if lock is not None:
+            lock.close()
+        raise
+    return lock
 
 
 def check_restart(cfg: Config, checkpoint: Path, out_dir: Path, step: int, t: float,

@@ -133,7 +133,12 @@ def run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool = False,
     stop = stop if stop is not None else StopRequest()
     keep_freed_heap()
     with stop:
-        return _run_case(cfg, comm, out_dir, quiet, restart, stop)
+        lock = comm.agree(lambda: prepare_output(out_dir, fresh=restart is None) if comm.rank == 0 else None)
+        try:
+            return _run_case(cfg, comm, out_dir, quiet, restart, stop)
+        finally:
+            if lock is not None:
+                lock.close()
 
 
 def set_up(cfg: Config, comm: Comm) -> tuple[CaseSetup, StripDomain, SolverParams]:
@@ -149,7 +154,6 @@ def set_up(cfg: Config, comm: Comm) -> tuple[CaseSetup, StripDomain, SolverParam
 
 def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path | None,
               stop: StopRequest) -> RunSummary:
-    comm.agree(lambda: prepare_output(out_dir, fresh=restart is None) if comm.rank == 0 else None)
     setup, dom, prm = set_up(cfg, comm)
     n_total = setup.particles.n
     on_node = comm.ranks_on_this_node()
