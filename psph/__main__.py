@@ -55,6 +55,8 @@ def make_parser(show_help: bool = True) -> argparse.ArgumentParser:
     p.add_argument("--restart", type=_path("--restart"), metavar="CHECKPOINT",
                    help="continue the run of a checkpoint file (DIR/checkpoints/step_N.h5), on any rank count")
     p.add_argument("--list", action="store_true", help="list the built-in cases")
+    p.add_argument("--version", action="store_true",
+                   help="print psph's version, its source revision and the software versions")
     p.add_argument("--show-config", action="store_true", help="print the effective config and exit")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     return p
@@ -69,6 +71,12 @@ def _run(argv: list[str] | None, comm, stop) -> int:
 
     args = make_parser(show_help=comm.rank == 0).parse_args(argv)
     say = print if comm.rank == 0 else (lambda *a, **k: None)
+    if args.version:
+        from psph import __version__
+        from psph.provenance import software_versions, source_revision
+
+        say(f"psph {__version__}, source {source_revision()}; {software_versions()}")
+        return 0
     if args.list:
         registry = cases.registry()
         width = max(map(len, registry))
@@ -85,7 +93,10 @@ def _run(argv: list[str] | None, comm, stop) -> int:
         say(to_toml(cfg), end="")
         return 0
     if not args.quiet:
-        say(f"# psph {cfg.case} on {comm.size} rank(s); effective config:")
+        from psph.provenance import source_revision
+
+        revision = source_revision() if comm.rank == 0 else ""
+        say(f"# psph {cfg.case} on {comm.size} rank(s), source {revision}; effective config:")
         say("".join("#   " + line + "\n" for line in to_toml(cfg).splitlines()), end="")
     out = args.out if args.out is not None else default_out(args, cfg.case)
     with abort_on_error(comm):
@@ -143,6 +154,10 @@ def main(argv: list[str] | None = None, *, exiting: bool = False) -> int:
                 kind = "" if isinstance(exc, StopRequested) else "error: "
                 sys.stderr.write(f"psph: {kind}{printable(str(exc))}\n")
             code = exc.exit_code
+        except BrokenPipeError:  # rank 0's output before or after the run (inside it: abort_on_error)
+            from psph.parallel.comm import stop_on_closed_stdout
+
+            stop_on_closed_stdout(comm)
         if exiting:  # every rank gets here (errors above are collective)
             comm.finalize()
         return code

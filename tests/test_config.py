@@ -203,3 +203,12 @@ def test_cli_show_config_and_list():
 def test_help_is_printed_once_under_mpirun():
     res = run_psph(["--help"], ranks=2, timeout=60)
     assert res.returncode == 0 and res.stdout.count("usage: python -m psph") == 1, res.stdout
+
+
+def test_version_names_the_source_and_software_once_under_mpirun():
+    from psph import __version__
+    from psph.provenance import software_versions, source_revision
+
+    res = run_psph(["--version"], ranks=2, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout == f"psph {__version__}, source {source_revision()}; {software_versions()}\n"

@@ -75,3 +75,27 @@ def test_warm_up_compiles_every_kernel_a_run_uses(tmp_path):
                          capture_output=True, text=True, timeout=600, env=mpi_env(), cwd=str(ROOT))
     assert "kernels checked" in res.stdout, res.stderr[-3000:]
     assert res.returncode == 0, res.stdout
+
+
+CLOSED_STDOUT = "psph: standard output was closed (a broken pipe, e.g. '| head') on rank 0: the run stops"
+
+
+def test_closed_stdout_before_the_run_stops_it_in_one_line(tmp_path):
+    """``python -m psph CASE | head -1``: the config echo meets a closed pipe."""
+    proc = subprocess.Popen([sys.executable, "-m", "psph", "hydrostatic", "--max-steps", "3",
+                             "--out", str(tmp_path)], cwd=str(ROOT), env=mpi_env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()  # the reader is gone before the first line
+    stderr = proc.stderr.read()
+    assert proc.wait(timeout=120) == 1
+    assert stderr.strip() == CLOSED_STDOUT
+
+
+def test_closed_stdout_during_the_run_stops_it_in_one_line():
+    """Inside the run (a progress line), through abort_on_error."""
+    code = ("from psph.parallel.comm import Comm, abort_on_error\n"
+            "with abort_on_error(Comm()):\n"
+            "    raise BrokenPipeError(32, 'Broken pipe')\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env=mpi_env())
+    assert res.returncode == 1 and res.stderr.strip() == CLOSED_STDOUT

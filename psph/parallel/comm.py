@@ -11,6 +11,7 @@ or order of ranks (DESIGN section 6):
 from __future__ import annotations
 
 import math
+import os
 import sys
 import traceback
 from contextlib import contextmanager
@@ -168,6 +169,8 @@ def abort_on_error(comm: Comm, prefix: str = "psph") -> Iterator[None]:
         yield
     except (PsphError, KeyboardInterrupt, SystemExit):
         raise
+    except BrokenPipeError:
+        stop_on_closed_stdout(comm, prefix)
     except (OSError, MemoryError) as exc:  # the machine's limits, not a bug: no traceback
         what = ("out of memory" if isinstance(exc, MemoryError) else
                 "an operating-system error (a full disk, a quota, permissions, a lost file system?)")
@@ -177,3 +180,16 @@ def abort_on_error(comm: Comm, prefix: str = "psph") -> Iterator[None]:
         sys.stderr.write(f"{prefix}: error on rank {comm.rank}: {type(exc).__name__}: {exc}\n")
         traceback.print_exc(file=sys.stderr)
         comm.abort(1)
+
+
+def stop_on_closed_stdout(comm: Comm, prefix: str = "psph") -> None:
+    """Standard output was closed under the run (``... | head``): say so on
+    stderr and end the whole job with exit code 1.  Output still buffered
+    for the closed pipe goes to /dev/null, so the exit itself cannot fail
+    on it again."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+    sys.stderr.write(f"{prefix}: standard output was closed (a broken pipe, e.g. '| head') on rank "
+                     f"{comm.rank}: the run stops\n")
+    comm.abort(1)
