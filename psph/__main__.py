@@ -1,6 +1,8 @@
 """Command line: ``python -m psph CASE [options]`` (serial or under mpirun).
 
-Exit codes: 0 done, 2 bad input, 3 blow-up detected, 4 stopped by a signal.
+Exit codes: 0 done, 1 another psph error (e.g. the output cannot be
+written), 2 bad input, 3 blow-up detected, 4 stopped by a signal, 130
+interrupted (Ctrl-C).
 """
 from __future__ import annotations
 
@@ -139,7 +141,8 @@ def main(argv: list[str] | None = None, *, exiting: bool = False) -> int:
     callers keep the default and get their previous handlers back."""
     os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
     # from here to the exit a stop signal only sets a flag: the time loop
-    # checkpoints and stops; before or after the loop the run just ends
+    # checkpoints and stops (a signal during set-up: after its first step);
+    # one after the loop changes nothing
     with StopRequest(ignore_after=exiting) as stop:
         from psph.parallel.comm import Comm  # mpi4py's import runs MPI_Init (~0.5 s)
 
@@ -163,9 +166,15 @@ def main(argv: list[str] | None = None, *, exiting: bool = False) -> int:
         return code
 
 
-if __name__ == "__main__":
+def console_main() -> int:
+    """The process's entry point, for ``python -m psph`` and the ``psph``
+    console script alike: the process ends when this returns."""
     try:
-        sys.exit(main(exiting=True))
+        return main(exiting=True)
     except KeyboardInterrupt:  # Ctrl-C before the stop handlers, or a second one after
         sys.stderr.write("psph: interrupted\n")
-        sys.exit(130)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(console_main())

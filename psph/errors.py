@@ -2,7 +2,8 @@
 
 Every error a user can cause or meet is a subclass of :class:`PsphError`; each
 carries the process exit code the CLI uses for it (DESIGN section 8):
-0 done, 2 bad input, 3 blow-up detected, 4 stopped by a signal.
+0 done, 2 bad input, 3 blow-up detected, 4 stopped by a signal, and 1 for
+any other psph error (e.g. an output file that cannot be written).
 """
 from __future__ import annotations
 

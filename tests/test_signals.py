@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import h5py
 import pytest
@@ -20,10 +21,13 @@ from result_files import assert_same_results
 SEED = 20261214  # the kill moments are random, drawn reproducibly
 STEPS = 1500
 ARGS = ["dam_break", "--max-steps", str(STEPS), "--set", "output.interval=0.01"]
+# the two ways to start psph: the module, and the console script pyproject.toml installs
+LAUNCHERS = {"python -m psph": [sys.executable, "-m", "psph"],
+             "psph script": [str(Path(sys.executable).parent / "psph")]}
 
 
-def launch(args, out, env=None):
-    cmd = ["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-m", "psph", *args,
+def launch(args, out, env=None, launcher="python -m psph"):
+    cmd = ["mpirun", "-n", "2", "--oversubscribe", *LAUNCHERS[launcher], *args,
            "--out", str(out)]
     return subprocess.Popen(cmd, cwd=str(ROOT), env=env or mpi_env(), text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
@@ -90,15 +94,19 @@ def test_sigterm_at_random_moments_then_restart(reference, tmp_path):
     assert stopped >= 3, "the signals came too late to interrupt the runs"
 
 
-@pytest.mark.parametrize("target, sig", [("mpirun", signal.SIGUSR1), ("ranks", signal.SIGTERM)])
-def test_a_stop_signal_after_the_run_changes_nothing(tmp_path, target, sig):
+@pytest.mark.parametrize("target, sig, launcher", [("mpirun", signal.SIGUSR1, "python -m psph"),
+                                                   ("ranks", signal.SIGTERM, "python -m psph"),
+                                                   ("ranks", signal.SIGTERM, "psph script")])
+def test_a_stop_signal_after_the_run_changes_nothing(tmp_path, target, sig, launcher):
     """A stop signal that arrives once the run is done (as rank 0 prints its
     last line: MPI_Finalize and the interpreter's exit are still to come)
     leaves a finished run: exit code 0 and the complete result file.  Found
     by the random test above: with Python's default actions back for the
-    interpreter's exit, such a signal killed the job (exit 138)."""
+    interpreter's exit, such a signal killed the job (exit 138).  The same
+    holds when the job is started through the ``psph`` console script."""
     out = tmp_path / "late"
-    proc = launch(["hydrostatic", "--max-steps", "20", "--set", "output.interval=0.01"], out)
+    proc = launch(["hydrostatic", "--max-steps", "20", "--set", "output.interval=0.01"], out,
+                  launcher=launcher)
     wait_for_first_step(proc)
     pids = ranks_of(proc) if target == "ranks" else [proc.pid]
     for line in proc.stdout:
