@@ -8,8 +8,9 @@ then ``--repeat`` more times from the cache, the rank counts interleaved so
 that a slow spell of the (shared) machine affects all of them; the median
 cached run is reported, with the fastest in brackets.  Reported per rank count:
 particles, steps, microseconds per particle-step (wall time of the time
-loop x ranks / (particles x steps), i.e. core-microseconds; for one rank the
-plain us per particle-step), speed-up and parallel efficiency against one
+loop's steps, without the frames written before and after them, x ranks /
+(particles x steps), i.e. core-microseconds; for one rank the plain us per
+particle-step), speed-up and parallel efficiency against one
 rank, the halo/migration share of the loop, peak resident memory per rank,
 and the compile time against the cached start.
 """
@@ -63,7 +64,7 @@ def _worker(args: argparse.Namespace) -> None:
     halo = comm.allgather(s.timings.get("domain_halo", 0.0) + s.timings.get("domain_migrate", 0.0))
     if comm.rank == 0:
         print("BENCH " + json.dumps({"ranks": comm.size, "n": s.n_particles, "steps": s.steps,
-                                     "loop_s": s.wall_seconds, "compile_s": s.compile_seconds,
+                                     "loop_s": s.timings["loop"], "compile_s": s.compile_seconds,
                                      "comm_s": max(halo), "rss_mib": rss}), flush=True)
 
 

@@ -72,7 +72,7 @@ def main(argv: list[str] | None = None) -> None:
     if comm.rank == 0:
         cores = f", ranks on cores {args.cores}" if args.cores else ""
         print(f"{comm.size} ranks, {summary.n_particles} particles, {summary.steps} steps, "
-              f"loop {summary.wall_seconds:.2f} s{cores}")
+              f"loop {summary.timings['loop']:.2f} s{cores}")
         print(report(per_rank))
 
 

@@ -285,12 +285,14 @@ class TimeLoop:
             self.write_frame(state, 0)
             self.record(state)
         stopped = False
+        loop_start = time.perf_counter()  # the steps alone: the benchmark's timer
         while not run.reached(state.step, state.t):
             self.step(state, run.end_time, run.time_tolerance)
             progress(state)
             stopped = self.after_step(state, stop)
             if stopped:
                 break
+        state.timings["loop"] = time.perf_counter() - loop_start
         self.finish(state, progress, stopped)
         if stopped:
             raise StopRequested(f"stopped by {stop.signal_name or 'a signal on another rank'} after "
