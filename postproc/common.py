@@ -1,5 +1,6 @@
-"""Reading psph result files (h5py + numpy only; no psph import), so these
-scripts work on any result file without the solver installed."""
+"""Reading psph result files (h5py + numpy only; no psph import).  The
+scripts read only the HDF5 file; floating_body.py and floating_body_study.py
+also import psph.exact for the exact equilibrium they compare with."""
 from __future__ import annotations
 
 import sys

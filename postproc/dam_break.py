@@ -12,7 +12,8 @@ taken where the layer is at least 0.05, 0.1 and 0.15 a deep, to show how much
 of the deviation a thin leading tongue accounts for.
 
 ``--reference`` compares with another T,X CSV (same columns and comment
-lines as the Koshizuka & Oka file in ../shared/data), e.g. a digitised
+lines as the default, the Koshizuka & Oka file postproc/data/, a copy of
+../shared/data/), e.g. a digitised
 Martin & Moyce (1952) curve.
 
 It also prints, as supplementary information (it is not the comparison the

@@ -15,7 +15,7 @@ DESCRIPTION = "box 0.8 x 0.4 m with an off-centre CG heeling to its floating equ
 
 DEFAULTS = {
     "tank": {"width": 3.0, "height": 2.0, "water_width": 3.0, "water_depth": 1.0},
-    # A closed tank has almost no physical dissipation at this scale: with
+    # A tank of still water has almost no physical dissipation at this scale: with
     # alpha = 0.02 the sloshing keeps the body rolling by +-2 degrees after
     # 10 s; alpha = 0.1 damps it to +-0.5 degree at 10 s and 0.1 degree at
     # 20 s (the static equilibrium itself does not depend on viscosity).

@@ -1,4 +1,5 @@
-"""Still water in a closed tank: p = rho0 g (H - y) is the exact answer."""
+"""Still water in a tank (walls left, right and below; open above):
+p = rho0 g (H - y) is the exact answer."""
 from __future__ import annotations
 
 from psph.cases.geometry import CaseSetup, tank_with_water

@@ -3,9 +3,9 @@
 Layout of DIR/checkpoints/step_NNNNNNNN.h5 (one file per checkpoint):
 
     /             attrs: format, format_version, psph_version, case, config
-                  (TOML text), step, time, dt, n_total, n_ranks, frame,
-                  last_frame_step, wall_seconds, and the result file's series
-                  lengths as series:<group>/<name>
+                  (TOML text), run_id (the result file's), step, time, dt,
+                  n_total, n_ranks, frame, last_frame_step, wall_seconds,
+                  and the result file's series lengths as series:<group>/<name>
     /particles/   one dataset per particle field (psph.particles.ALL_FIELDS:
                   x, y, vx, vy, rho, p, m, ax, ay, drho, bx, by, kind, gid,
                   body), N rows in ascending gid order

@@ -11,6 +11,7 @@ Layout (DESIGN section 7):
     /frames/NNNNNN/   attrs: time, step; datasets gid, kind, x (N,2), v (N,2),
                       rho, p, m, rows in ascending gid order
     /diagnostics/     time series (one dataset per quantity)
+    /body/            time series of the bodies (floating_body, the gate)
 
 Frame rows arrive already split by gid block (rank r holds the rows
 [lo_r, hi_r)); each rank writes its slab in one collective call, so the file
