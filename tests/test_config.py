@@ -1,12 +1,15 @@
 """Configuration: every kind of bad input is a ConfigError naming the key
 and what is allowed; the CLI turns it into one line on stderr and exit 2."""
+import dataclasses
+import math
 import tomllib
+import typing
 
 import pytest
 
 from psph import cases
 from psph.cli_config import config_from_args
-from psph.config import NumericsConfig, build_config, merge
+from psph.config import Config, NumericsConfig, _check_value, build_config, merge
 from psph.config_text import parse_override, to_toml
 from psph.errors import ConfigError
 from psph.__main__ import make_parser
@@ -212,3 +215,54 @@ def test_version_names_the_source_and_software_once_under_mpirun():
     res = run_psph(["--version"], ranks=2, timeout=60)
     assert res.returncode == 0, res.stderr
     assert res.stdout == f"psph {__version__}, source {source_revision()}; {software_versions()}\n"
+
+
+def _bounded_fields():
+    """(section, key, rule, bound, type) of every field with a range rule."""
+    hints = typing.get_type_hints(Config)
+    for section in dataclasses.fields(Config):
+        if section.name == "case":
+            continue
+        for f in dataclasses.fields(hints[section.name]):
+            for rule in ("gt", "ge", "le"):
+                if f.metadata.get(rule) is not None:
+                    yield section.name, f.name, rule, f.metadata[rule], f.type
+
+
+def _just_outside(rule, bound, kind):
+    """The nearest value the rule refuses: the bound itself for gt, the next
+    value below (ge) or above (le) it."""
+    if rule == "gt":
+        return int(bound) if kind == "int" else float(bound)
+    if kind == "int":
+        return int(bound) - 1 if rule == "ge" else int(bound) + 1
+    return math.nextafter(float(bound), -math.inf if rule == "ge" else math.inf)
+
+
+@pytest.mark.parametrize("section, key, rule, bound, kind", list(_bounded_fields()),
+                         ids=lambda v: str(v))
+def test_every_range_rule_refuses_the_nearest_value_outside(section, key, rule, bound, kind):
+    """Each bound the config declares is enforced, at the bound itself: the
+    nearest refused value gives a ConfigError naming the key and the rule."""
+    case = {"body": "floating_body", "gate": "dam_break"}.get(section, "dam_break")
+    value = _just_outside(rule, bound, kind)
+    with pytest.raises(ConfigError) as err:
+        build_config(raw(case, **{section: {key: value}}), cases.names())
+    word = {"gt": ">", "ge": ">=", "le": "<="}[rule]
+    assert f"{section}.{key}" in str(err.value) and f"must be {word} {bound}" in str(err.value)
+    if rule != "gt":  # and the bound itself is allowed (>= and <= are not > and <)
+        field = next(f for f in dataclasses.fields(typing.get_type_hints(Config)[section])
+                     if f.name == key)
+        assert _check_value(f"{section}.{key}", field, bound) == bound
+
+
+def test_range_rules_cover_the_keys_that_need_one():
+    """The generic test above sees the rules that matter (a rule dropped
+    from a field would silently shrink it)."""
+    rules = {(s, k, r) for s, k, r, _, _ in _bounded_fields()}
+    for needed in [("numerics", "cfl", "le"), ("numerics", "cfl", "gt"), ("numerics", "dx", "gt"),
+                   ("numerics", "h_factor", "le"), ("numerics", "h_factor", "gt"),
+                   ("output", "checkpoint_keep", "ge"), ("output", "checkpoint_keep", "le"),
+                   ("guard", "dt_min_fraction", "le"), ("fluid", "rho0", "gt"),
+                   ("body", "mass", "gt"), ("gate", "speed", "ge")]:
+        assert needed in rules, needed

@@ -74,3 +74,20 @@ def test_mass_is_conserved_and_the_volume_stays_that_of_still_water(result):
     print(f"volume drift: max {drift.max():.3e} at t = {d['time'][np.argmax(drift)]:.3f} s, "
           f"bound {bound:.3e}")
     assert drift.max() <= bound, (drift.max(), bound)
+
+
+def test_time_step_is_the_acoustic_limit_of_still_water(result):
+    """dt = cfl min(h/(c0 + |v|max), sqrt(h/|a|max), h^2/nu) (DESIGN section 3).
+    In still water the acoustic limit binds: |a| stays far below
+    (c0 + |v|)^2/h and h^2/nu is of the order of 1000 s.  So every step is
+    at most cfl h/c0, and the steps not shortened to land on a frame time
+    (most of them: the median) at least cfl h/(c0 + v), v the largest
+    fluid speed in any frame."""
+    cfg, path = result
+    dt = read_series(path, "diagnostics")["dt"]
+    frames = read_frames(path)
+    v = max(np.hypot(*f["v"][f["kind"] == 0].T).max() for f in frames)
+    acoustic = cfg.numerics.cfl * cfg.h / cfg.c0
+    assert v < 0.01 * cfg.c0  # still water: the bound below is within 1% of cfl h/c0
+    assert dt.max() <= acoustic * (1 + 1e-12)
+    assert np.median(dt) >= cfg.numerics.cfl * cfg.h / (cfg.c0 + v)

@@ -48,6 +48,18 @@ def test_bit_identical_to_one_rank(runs, ranks):
         assert f.attrs["n_ranks"] == ranks and f.attrs["segments"].tolist() == [[0, ranks]]
 
 
+def test_frame_rows_are_in_gid_order(runs):
+    """The documented layout (DESIGN section 7): each frame's rows are the
+    particles in ascending gid order, gids 0 to N-1, on any rank count.  The
+    comparison above cannot see a file written in another order: the strips
+    are contiguous, so every rank count would concatenate the same one."""
+    for ranks, path in runs.items():
+        with h5py.File(path, "r") as f:
+            for name, frame in f["frames"].items():
+                gid = frame["gid"][()]
+                assert np.array_equal(gid, np.arange(gid.size)), (ranks, name)
+
+
 @pytest.mark.parametrize("correction", ["none", "shepard", "delta"])
 def test_every_correction_is_rank_independent(tmp_path_factory, correction):
     paths = run_ranks(tmp_path_factory.mktemp(correction), correction, (1, 2))
