@@ -1,0 +1,161 @@
+#!/usr/bin/env python3
+"""Mutation sweep: do the tests catch real bugs?
+
+    .venv/bin/python run/mutation_sweep.py [NAME ...]     # all, or the named mutants
+
+Clones the committed HEAD into a temporary folder and, for each mutant
+below (a small, plausible bug: one exact text replacement), applies it,
+runs the tests that should catch it with ``pytest -x`` and restores the
+file, after checking that the unmutated code passes those tests.  A
+mutant is *killed* when pytest reports failing tests (exit code
+1); any other outcome (passing, or the mutant breaking the import) is
+reported as such.  Exit code 0 when every mutant was killed, 1 otherwise.
+Uncommitted changes are not part of the sweep.  About 10 minutes on the
+2-core machine (numba recompiles each mutated kernel file).
+
+A mutant whose text no longer occurs exactly once in the code (the code
+changed) is reported as "stale" and counts as not killed: update it.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# name: (file, old text, new text, tests that should catch it)
+MUTANTS = {
+    "wendland_constant_1pc": (
+        "psph/physics/kernels.py",
+        "return 7.0 / (4.0 * math.pi * h * h) * t * t * t * t * (2.0 * q + 1.0)",
+        "return 7.07 / (4.0 * math.pi * h * h) * t * t * t * t * (2.0 * q + 1.0)",
+        ["tests/test_kernels.py"]),
+    "cubic_gradient_sign": (
+        "psph/physics/kernels.py",
+        "return 10.0 / (7.0 * math.pi * h * h * h * h) * (-3.0 + 2.25 * q)",
+        "return -10.0 / (7.0 * math.pi * h * h * h * h) * (-3.0 + 2.25 * q)",
+        ["tests/test_kernels.py"]),
+    "eos_exponent_6": (
+        "psph/physics/fluid.py", "rg = r2 * r2 * r2 * r\n", "rg = r2 * r2 * r2\n",
+        ["tests/test_fluid.py"]),
+    "viscosity_on_receding_pairs": (
+        "psph/physics/fluid.py", "pab -= av * min(vr, 0.0) * invd * rr", "pab -= av * vr * invd * rr",
+        ["tests/test_fluid.py"]),
+    "half_laminar_viscosity": (
+        "psph/physics/fluid.py", "lam = nu * rs * rs * xgw * invd", "lam = 0.5 * nu * rs * rs * xgw * invd",
+        ["tests/test_fluid.py"]),
+    "no_vertical_gravity": (
+        "psph/physics/fluid.py", "ay[k] = acc[i, 1] + gy", "ay[k] = acc[i, 1]",
+        ["tests/test_fluid.py"]),
+    "paei_shape_function": (
+        "psph/physics/density.py",
+        "h3 = 0.25 * (1.0 + r) * (1.0 + s)\n", "h3 = 0.25 * (1.0 - r) * (1.0 + s)\n",
+        ["tests/test_density.py"]),
+    "paei_without_itself": (
+        "psph/physics/density.py",
+        "                if kind[k] != FLUID and not use_boundary:\n                    continue\n",
+        "                if kind[k] != FLUID and not use_boundary:\n                    continue\n"
+        "                if k == i:\n                    continue\n",
+        ["tests/test_density.py"]),
+    "paei_boundary_not_passed": (
+        "psph/solver.py", "                   paei_boundary=cfg.density.paei_boundary,\n", "",
+        ["tests/test_density_physics.py", "tests/test_hydrostatic.py"]),
+    "shepard_without_itself": (
+        "psph/physics/density.py",
+        "                if kind[k] != FLUID:\n                    continue\n                dx = xi - x[k]",
+        "                if kind[k] != FLUID or k == i:\n                    continue\n                dx = xi - x[k]",
+        ["tests/test_density.py"]),
+    "wall_pressure_without_hydrostatic_term": (
+        "psph/physics/boundary.py",
+        "pw = (spw + (gx - awx[k]) * srx + (gy - awy[k]) * sry) / sw", "pw = spw / sw",
+        ["tests/test_boundary.py"]),
+    "time_step_half": (
+        "psph/physics/integrate.py", "dt = h / (c0 + vmax)", "dt = 0.5 * h / (c0 + vmax)",
+        ["tests/test_time_step.py", "tests/test_hydrostatic.py"]),
+    "time_step_0.8": (
+        "psph/physics/integrate.py", "dt = h / (c0 + vmax)", "dt = 0.8 * h / (c0 + vmax)",
+        ["tests/test_hydrostatic.py"]),
+    "torque_sign": (
+        "psph/solver.py", "terms[sel, 3 * b + 2] = rx * fy[k] - ry * fx[k]",
+        "terms[sel, 3 * b + 2] = ry * fx[k] - rx * fy[k]",
+        ["tests/test_floating_body.py"]),
+    "mass_for_inertia": (
+        "psph/physics/body.py", "self.torque / body.inertia", "self.torque / body.mass",
+        ["tests/test_floating_body.py"]),
+    "halo_one_column_short": (
+        "psph/parallel/domain.py",
+        'left_end = int(np.searchsorted(cells, 2 * HALO_COLUMNS * ny, side="left"))',
+        'left_end = int(np.searchsorted(cells, (2 * HALO_COLUMNS - 1) * ny, side="left"))',
+        ["tests/test_rank_independence.py::test_bit_identical_to_one_rank"]),
+    "body_load_reduced_by_max": (
+        "psph/solver.py", "    sums = dom.comm.exact_sums(terms)\n",
+        "    sums = dom.comm.max(np.array([math.fsum(terms[:, j].tolist())"
+        " for j in range(terms.shape[1])]))\n",
+        ["tests/test_rank_independence.py::test_floating_body_is_rank_independent"]),
+    "frames_in_rank_order": (
+        "psph/runner.py",
+        "    lo, block = redistribute_by_gid(comm, o.gid, rows, n_total)\n"
+        "    data = {\"gid\": np.arange(lo, lo + block.shape[0]),",
+        "    lo, block = int(sum(comm.allgather(o.n)[:comm.rank])), rows\n"
+        "    data = {\"gid\": o.gid.copy(),",
+        ["tests/test_rank_independence.py::test_frame_rows_are_in_gid_order"]),
+    "cfl_bound_removed": (
+        "psph/config.py", "cfl: float = _spec(0.25, gt=0, le=1.0,", "cfl: float = _spec(0.25, gt=0,",
+        ["tests/test_config.py"]),
+}
+
+
+def run_mutant(clone: Path, name: str, env: dict) -> str:
+    """Apply one mutant in ``clone``, run its tests, restore; the outcome."""
+    file, old, new, tests = MUTANTS[name]
+    path = clone / file
+    original = path.read_text()
+    if original.count(old) != 1:
+        return f"stale (the text occurs {original.count(old)} times in {file})"
+    path.write_text(original.replace(old, new))
+    try:
+        res = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+                              *tests], cwd=clone, env=env, capture_output=True, text=True,
+                             timeout=3000)
+    finally:
+        path.write_text(original)
+    failed = [line for line in res.stdout.splitlines() if line.startswith("FAILED")]
+    if res.returncode == 1 and failed:
+        return "killed by " + failed[0].split(" - ")[0].removeprefix("FAILED ")
+    return f"NOT killed (pytest exit {res.returncode}: {res.stdout.strip().splitlines()[-1:]})"
+
+
+def main(names: list[str]) -> int:
+    unknown = [n for n in names if n not in MUTANTS]
+    if unknown:
+        sys.stderr.write(f"unknown mutant(s) {unknown}; known: {', '.join(MUTANTS)}\n")
+        return 2
+    with tempfile.TemporaryDirectory(prefix="psph-mutants-") as tmp:
+        clone = Path(tmp) / "psph"
+        subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+        env = dict(os.environ, PYTHONPATH=str(clone), OMPI_ALLOW_RUN_AS_ROOT="1",
+                   OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", HDF5_USE_FILE_LOCKING="FALSE")
+        targets = sorted({t for n in names or MUTANTS for t in MUTANTS[n][3]})
+        base = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                               *targets], cwd=clone, env=env, capture_output=True, text=True)
+        if base.returncode != 0:  # a failing test would "kill" every mutant
+            sys.stderr.write("the unmutated code fails its tests; no sweep:\n" + base.stdout[-2000:])
+            return 1
+        print(f"unmutated: {base.stdout.strip().splitlines()[-1]}", flush=True)
+        killed = 0
+        for name in names or list(MUTANTS):
+            start = time.perf_counter()
+            outcome = run_mutant(clone, name, env)
+            killed += outcome.startswith("killed")
+            print(f"{name:40s} {outcome}  ({time.perf_counter() - start:.0f} s)", flush=True)
+    total = len(names or MUTANTS)
+    print(f"{killed} of {total} mutants killed")
+    return 0 if killed == total else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
