@@ -7,11 +7,11 @@ interrupted (Ctrl-C).
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
 from psph.errors import ConfigError, PsphError, StopRequested
+from psph.parallel.environment import set_mpi_io_defaults
 from psph.stop import StopRequest
 
 
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None, *, exiting: bool = False) -> int:
     finished run into a killed one: mpi4py's own MPI_Finalize and the
     interpreter's exit run with the default actions back).  In-process
     callers keep the default and get their previous handlers back."""
-    os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
+    set_mpi_io_defaults()  # before mpi4py's import below
     # from here to the exit a stop signal only sets a flag: the time loop
     # checkpoints and stops (a signal during set-up: after its first step);
     # one after the loop changes nothing

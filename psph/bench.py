@@ -27,6 +27,8 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Sequence
 
+from psph.parallel.environment import set_mpi_io_defaults
+
 if TYPE_CHECKING:  # the heavy imports stay out of the launcher
     from psph.parallel.comm import Comm
     from psph.runner import RunSummary
@@ -233,4 +235,5 @@ def _print_ceiling(alone: list[dict], pairs: list[list[dict]],
 
 
 if __name__ == "__main__":
+    set_mpi_io_defaults()  # before mpi4py's import (MPI_Init)
     main()

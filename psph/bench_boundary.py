@@ -26,6 +26,7 @@ import numpy as np
 
 from psph.config import Config
 from psph.physics.fluid import FLUID
+from psph.parallel.environment import set_mpi_io_defaults
 
 # (water width, water depth) [m] of the tanks timed
 TANKS = ((0.03, 2.0), (0.06, 2.0), (0.06, 1.0), (0.12, 2.0), (0.12, 0.5), (0.25, 1.5),
@@ -103,4 +104,5 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
+    set_mpi_io_defaults()  # before mpi4py's import (MPI_Init)
     main()

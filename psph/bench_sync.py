@@ -21,12 +21,14 @@ import time
 
 import numpy as np
 
-import psph.solver as solver
+from psph.parallel.environment import set_mpi_io_defaults
 
 _SKIP = 5  # first calls left out (initialisation, first-touch of memory)
 
 
 def _timed_fluid_pass(record: list[float]):
+    import psph.solver as solver
+
     kernel = solver.fluid_rates
 
     def timed(*args):
@@ -62,6 +64,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--steps", type=int, default=300, help="time steps")
     ap.add_argument("--cores", type=int, nargs="+", help="core of each rank")
     args = ap.parse_args(argv)
+    import psph.solver as solver
+
     record: list[float] = []
     solver.fluid_rates = _timed_fluid_pass(record)
     comm = Comm()
@@ -77,4 +81,5 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
+    set_mpi_io_defaults()  # before mpi4py's import (MPI_Init)
     main()

@@ -8,8 +8,11 @@ from pathlib import Path
 
 import pytest
 
+from psph.parallel.environment import set_mpi_io_defaults
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "postproc"))
+set_mpi_io_defaults()  # as the CLI does, before any test imports mpi4py (MPI_Init)
 
 
 def mpi_env() -> dict[str, str]:
