@@ -134,12 +134,14 @@ def main(names: list[str]) -> int:
     if unknown:
         sys.stderr.write(f"unknown mutant(s) {unknown}; known: {', '.join(MUTANTS)}\n")
         return 2
+    selected = names or list(MUTANTS)
     with tempfile.TemporaryDirectory(prefix="psph-mutants-") as tmp:
         clone = Path(tmp) / "psph"
         subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+        # the tests' conftest sets the MPI and HDF5 defaults (psph.parallel.environment)
         env = dict(os.environ, PYTHONPATH=str(clone), OMPI_ALLOW_RUN_AS_ROOT="1",
-                   OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", HDF5_USE_FILE_LOCKING="FALSE")
-        targets = sorted({t for n in names or MUTANTS for t in MUTANTS[n][3]})
+                   OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        targets = sorted({t for n in selected for t in MUTANTS[n][3]})
         base = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                                *targets], cwd=clone, env=env, capture_output=True, text=True)
         if base.returncode != 0:  # a failing test would "kill" every mutant
@@ -147,14 +149,13 @@ def main(names: list[str]) -> int:
             return 1
         print(f"unmutated: {base.stdout.strip().splitlines()[-1]}", flush=True)
         killed = 0
-        for name in names or list(MUTANTS):
+        for name in selected:
             start = time.perf_counter()
             outcome = run_mutant(clone, name, env)
             killed += outcome.startswith("killed")
             print(f"{name:40s} {outcome}  ({time.perf_counter() - start:.0f} s)", flush=True)
-    total = len(names or MUTANTS)
-    print(f"{killed} of {total} mutants killed")
-    return 0 if killed == total else 1
+    print(f"{killed} of {len(selected)} mutants killed")
+    return 0 if killed == len(selected) else 1
 
 
 if __name__ == "__main__":

@@ -23,12 +23,14 @@ def mpi_env() -> dict[str, str]:
     return env
 
 
-def run_psph(args: list[str], timeout: float = 300, ranks: int = 0) -> subprocess.CompletedProcess:
-    """Run ``python -m psph ARGS`` (under ``mpirun -n ranks`` when ranks > 0)."""
+def run_psph(args: list[str], timeout: float = 300, ranks: int = 0,
+             env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    """Run ``python -m psph ARGS`` (under ``mpirun -n ranks`` when ranks > 0),
+    in ``env`` (default :func:`mpi_env`)."""
     cmd = [sys.executable, "-m", "psph", *args]
     if ranks:
         cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", *cmd]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=mpi_env(),
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env or mpi_env(),
                           cwd=str(ROOT))
 
 

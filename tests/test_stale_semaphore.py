@@ -7,11 +7,10 @@ hung).  psph leaves OMPIO's "sm" shared-file-pointer component out
 import ctypes
 import os
 import subprocess
-import sys
 
 import pytest
 
-from conftest import ROOT, mpi_env
+from conftest import mpi_env, run_psph
 
 TRAP_SECONDS = 20  # a 3-step hydrostatic run takes about 2 s
 
@@ -30,10 +29,8 @@ def taken_semaphore():
 
 
 def run(out, env, ranks=0, timeout=60):
-    cmd = [sys.executable, "-m", "psph", "hydrostatic", "--max-steps", "3", "--out", str(out), "--quiet"]
-    if ranks:
-        cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", *cmd]
-    return subprocess.run(cmd, cwd=str(ROOT), env=env, capture_output=True, text=True, timeout=timeout)
+    return run_psph(["hydrostatic", "--max-steps", "3", "--out", str(out), "--quiet"],
+                    timeout=timeout, ranks=ranks, env=env)
 
 
 def test_a_stale_ompio_semaphore_does_not_hang_a_run(tmp_path, taken_semaphore):
