@@ -7,6 +7,7 @@ interrupted (Ctrl-C).
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -17,6 +18,14 @@ from psph.stop import StopRequest
 
 class _Parser(argparse.ArgumentParser):
     show_help = True  # False on ranks other than 0: --help is printed once
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse (3.11) takes "-1e-3" or "-inf" after --dx for an option and
+        # reports "expected one argument"; the value check should say why it
+        # is refused.  No option of psph looks like a number.
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
     def print_help(self, file=None) -> None:
         if self.show_help:

@@ -57,7 +57,10 @@ class NumericsConfig:
     """Discretisation."""
 
     dx: float = _spec(0.02, gt=0, doc="initial particle spacing [m]")
-    h_factor: float = _spec(1.5, gt=0.5, le=4.0, doc="smoothing length h = h_factor*dx")
+    # h >= dx: below it the kernel gradient of a linear field on the starting
+    # lattice, sum_j V_j x_ji dW/dx_i, misses its exact value 1 by 9% at
+    # 0.9 dx and 24% at 0.8 dx (Wendland; 2.4% at dx, 0.3% at 1.5 dx)
+    h_factor: float = _spec(1.5, ge=1.0, le=4.0, doc="smoothing length h = h_factor*dx")
     kernel: str = _spec("wendland", choices=("wendland", "cubic"), doc="smoothing kernel")
     cfl: float = _spec(0.25, gt=0, le=1.0, doc="CFL number of the adaptive time step")
     pressure_form: str = _spec("monaghan", choices=("monaghan", "sum"),
@@ -96,7 +99,10 @@ class DensityConfig:
     correction: str = _spec("paei", choices=("none", "paei", "shepard", "delta"),
                             doc="density correction method")
     every: int = _spec(10, ge=1, doc="steps between corrections (paei, shepard)")
-    paei_half_width: float = _spec(1.0, gt=0, doc="PAEI element half-width in units of h")
+    # at most the kernel support 2h (DESIGN's suggestion; the still tank is
+    # already unstable there, README): wider elements would widen the cells
+    # and the halo beyond the kernel's and average over ever more of the tank
+    paei_half_width: float = _spec(1.0, gt=0, le=2.0, doc="PAEI element half-width in units of h")
     paei_boundary: bool = _spec(True, doc="whether wall/body particles take part in PAEI")
     delta: float = _spec(0.1, ge=0, doc="delta-SPH diffusion coefficient (Molteni & Colagrossi 2009)")
 
@@ -117,7 +123,9 @@ class ParallelConfig:
     """Domain decomposition."""
 
     rebalance_threshold: float = _spec(0.1, gt=0, doc="rebalance the strips when the load imbalance exceeds this fraction")
-    boundary_weight: float = _spec(0.8, ge=0, doc="cost of a wall/body particle relative to a fluid particle (measured by python -m psph.bench_boundary, see README)")
+    # a wall/body particle only pairs with fluid ones (measured: 0.64 of a
+    # fluid particle's cost); 10 times a fluid particle is far beyond any cost
+    boundary_weight: float = _spec(0.8, ge=0, le=10.0, doc="cost of a wall/body particle relative to a fluid particle (measured by python -m psph.bench_boundary, see README)")
 
 
 @dataclass(frozen=True)
@@ -288,6 +296,9 @@ def _build_section(name: str, cls: type, values: Mapping[str, Any]) -> Any:
 
 
 MAX_FRAMES = 100_000  # frames per run: each is a full copy of the particles
+# time steps per run: 10^9 steps of even a 3,000-particle tank take about 9
+# days at the benchmark's 0.25 us per particle-step (README, Performance)
+MAX_STEPS = 1_000_000_000
 
 
 # Settings read only when another setting has one of some values; a value
@@ -346,6 +357,7 @@ def _check_consistency(cfg: Config) -> None:
     if min(t.width, t.height) / dx > 20000:
         raise ConfigError(f"numerics.dx = {dx} is too fine for this tank (more than 20000 particles across)")
     _check_wall_layers(cfg.numerics)
+    _check_paei_element(cfg)
     g = cfg.guard
     if g.density_min >= g.density_max:
         raise ConfigError(f"guard.density_min = {g.density_min:g} must be below guard.density_max = {g.density_max:g}")
@@ -399,6 +411,32 @@ def _check_time_step_limits(cfg: Config) -> None:
         raise ConfigError(f"fluid.nu = {nu:g} m2/s: the viscous time-step limit cfl h^2/nu is below "
                           f"the guard's floor guard.dt_min_fraction cfl h/c0 (h^2/nu = {cfg.h * cfg.h / nu:.3g} s, "
                           f"guard.dt_min_fraction h/c0 = {floor:.3g} s)")
+    _check_step_count(cfg)
+
+
+def _check_step_count(cfg: Config) -> None:
+    """Every step is at most dt = cfl min(h/c0, h^2/nu) (integrate.time_step),
+    so reaching run.end_time takes at least end_time/dt steps; beyond
+    MAX_STEPS the run could never end (say c0 = 1e30 m/s, or a cfl of 1e-300)."""
+    h, nu = cfg.h, cfg.fluid.nu
+    dt = cfg.numerics.cfl * min(h / cfg.c0, h * h / nu if nu > 0 else math.inf)
+    steps = cfg.run.end_time / dt
+    if not steps <= MAX_STEPS:
+        raise ConfigError(f"run.end_time = {cfg.run.end_time:g} s takes at least {steps:.3g} time steps of at most "
+                          f"cfl min(h/c0, h^2/nu) = {dt:.3g} s (numerics.cfl = {cfg.numerics.cfl:g}; c0 = "
+                          f"{cfg.c0:g} m/s, from fluid.c0 or fluid.c0_factor; fluid.nu = {nu:g} m2/s); at most {MAX_STEPS:.0e} steps are allowed")
+
+
+def _check_paei_element(cfg: Config) -> None:
+    """On the starting lattice a particle's nearest neighbours are dx away:
+    a PAEI element of half-width a = paei_half_width h < dx holds the
+    particle alone, and its corrected density is its own (no correction)."""
+    d = cfg.density
+    if d.correction == "paei" and d.paei_half_width * cfg.numerics.h_factor < 1.0:
+        raise ConfigError(f"density.paei_half_width = {d.paei_half_width:g}: the element's half-width "
+                          f"{d.paei_half_width:g} h = {d.paei_half_width * cfg.numerics.h_factor:g} dx "
+                          f"(numerics.h_factor = {cfg.numerics.h_factor:g}) must reach the nearest neighbours, "
+                          f"dx away: at least 1/h_factor = {1.0 / cfg.numerics.h_factor:.4g}")
 
 
 def _check_wall_layers(n: NumericsConfig) -> None:

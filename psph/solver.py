@@ -161,6 +161,14 @@ def move_bodies(owned: Particles, prm: SolverParams, bodies: list[BodyState],
         ax, ay, al = state.acceleration(rigid, prm.gy)
         half = 0.5 * predict_dt
         vel = (state.vx + half * ax, state.vy + half * ay, state.omega + half * al)
+        # the body's state is the same on every rank (its load is an exact
+        # global sum), so every rank raises here alike
+        if not all(math.isfinite(v) for v in (state.x, state.y, state.theta, *vel)):
+            raise BlowUpError(f"body {b}: a non-finite state, x_G = ({state.x:.6g}, {state.y:.6g}) m, "
+                              f"theta = {state.theta:.6g} rad, velocity ({vel[0]:.4g}, {vel[1]:.4g}) m/s, "
+                              f"omega = {vel[2]:.4g} rad/s, from the fluid load F = ({state.fx:.4g}, "
+                              f"{state.fy:.4g}) N/m, T = {state.torque:.4g} N "
+                              f"(body.mass = {rigid.mass:g}, body.inertia = {rigid.inertia:g})")
         place_body_particles(owned.x, owned.y, owned.vx, owned.vy, owned.bx, owned.by,
                              owned.body == b, state, vel)
 

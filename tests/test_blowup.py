@@ -81,6 +81,24 @@ def test_last_good_state_is_the_state_before_the_failing_step(tmp_path):
     assert not (tmp_path / "bad" / "blowup.h5").exists()
 
 
+def test_a_body_whose_state_overflows_is_a_blowup_on_both_ranks(tmp_path):
+    """An inertia of 1e-308 kg m turns the first step's torque (~100 N)
+    into an infinite angular acceleration: a blow-up naming the body (exit
+    3, one line), not an exception from the rotation's cos(inf)."""
+    out = tmp_path / "spin"
+    try:
+        res = run_psph(["floating_body", "--set", "body.inertia=1e-308", "--max-steps", "5",
+                        "--out", str(out), "--quiet"], timeout=NO_HANG_TIMEOUT, ranks=2)
+    except subprocess.TimeoutExpired as exc:
+        pytest.fail(f"the job hung, still running after {exc.timeout} s\n{stderr_of(exc)}")
+    assert res.returncode == 3, res.stderr[-3000:]
+    assert "Traceback" not in res.stderr
+    assert res.stderr.count("blow-up in step 1: body 0: a non-finite state") == 1, res.stderr
+    assert "body.inertia = 1e-308" in res.stderr
+    with h5py.File(out / "blowup.h5", "r") as dump:
+        assert dump.attrs["failed_step"] == 1
+
+
 def guard(**changes):
     n = 5
     f = {k: np.zeros(n) for k in ("x", "y", "vx", "vy", "ax", "ay", "drho")}

@@ -9,7 +9,7 @@ import pytest
 
 from psph import cases
 from psph.cli_config import config_from_args
-from psph.config import Config, NumericsConfig, _check_value, build_config, merge
+from psph.config import MAX_STEPS, Config, NumericsConfig, _check_value, build_config, merge
 from psph.config_text import parse_override, to_toml
 from psph.errors import ConfigError
 from psph.__main__ import make_parser
@@ -89,6 +89,11 @@ def test_bare_string_override():
     # h = 1.5 dx: the support 2h = 3 dx needs 3 layers (and h = 1.6 dx, 3.2 dx, 4)
     ({"numerics": {"wall_layers": 2}}, ["numerics.wall_layers = 2", "at least 3 layers"]),
     ({"numerics": {"wall_layers": 3, "h_factor": 1.6}}, ["numerics.wall_layers = 3", "at least 4"]),
+    # a time step of at most cfl h/c0 = 1.4e-33 s: 4e32 steps to end_time
+    ({"fluid": {"c0": 1e30}}, ["run.end_time = ", "time steps", "c0 = 1e+30 m/s", "at most 1e+09"]),
+    ({"numerics": {"cfl": 1e-300}}, ["numerics.cfl = 1e-300", "time steps"]),
+    # h = 1.5 dx: an element of half-width 0.6 h = 0.9 dx holds the particle alone
+    ({"density": {"paei_half_width": 0.6}}, ["density.paei_half_width = 0.6", "0.9 dx", "at least 1/h_factor"]),
 ])
 def test_bad_values_name_key_and_allowed(sections, words):
     with pytest.raises(ConfigError) as err:
@@ -171,6 +176,9 @@ def test_case_file(tmp_path):
     (["dam_break", "--set", "numerics.bogus=1"], ["numerics.bogus", "allowed keys"]),
     (["dam_break", "--set", "numerics.dx=abc"], ["numerics.dx", "expected a number"]),
     (["dam_break", "--dx", "-0.01"], ["numerics.dx", "must be > 0"]),
+    # argparse alone would take these for options ("expected one argument")
+    (["dam_break", "--dx", "-1e-3"], ["numerics.dx = -0.001", "must be > 0"]),
+    (["dam_break", "--end-time", "-inf"], ["run.end_time = -inf", "finite"]),
     (["dam_break", "--max-steps", "ten"], ["--max-steps", "integer"]),
     (["NOTTOML"], ["not valid TOML"]),
     (["BINARY"], ["not UTF-8"]),
@@ -261,8 +269,33 @@ def test_range_rules_cover_the_keys_that_need_one():
     from a field would silently shrink it)."""
     rules = {(s, k, r) for s, k, r, _, _ in _bounded_fields()}
     for needed in [("numerics", "cfl", "le"), ("numerics", "cfl", "gt"), ("numerics", "dx", "gt"),
-                   ("numerics", "h_factor", "le"), ("numerics", "h_factor", "gt"),
+                   ("numerics", "h_factor", "le"), ("numerics", "h_factor", "ge"),
+                   ("density", "paei_half_width", "le"), ("parallel", "boundary_weight", "le"),
                    ("output", "checkpoint_keep", "ge"), ("output", "checkpoint_keep", "le"),
                    ("guard", "dt_min_fraction", "le"), ("fluid", "rho0", "gt"),
                    ("body", "mass", "gt"), ("gate", "speed", "ge")]:
         assert needed in rules, needed
+
+
+def test_step_count_limit_is_enforced_at_its_bound():
+    """run.end_time / (cfl min(h/c0, h^2/nu)) steps at least: refused just
+    above MAX_STEPS, accepted just below (one frame, so that the frame limit
+    does not decide)."""
+    cfg = build_config(raw(), cases.names())
+    dt = cfg.numerics.cfl * min(cfg.h / cfg.c0, cfg.h * cfg.h / cfg.fluid.nu)
+    for factor, refused in ((1.0 + 1e-9, True), (1.0 - 1e-9, False)):
+        t = MAX_STEPS * dt * factor
+        sections = {"run": {"end_time": t}, "output": {"interval": t}}
+        if refused:
+            with pytest.raises(ConfigError, match="time steps"):
+                build_config(raw(**sections), cases.names())
+        else:
+            assert build_config(raw(**sections), cases.names()).run.end_time == t
+
+
+def test_paei_element_must_reach_the_nearest_neighbours():
+    """Half-width a = paei_half_width h >= dx: the bound itself is allowed."""
+    ok = build_config(raw(numerics={"h_factor": 1.25}, density={"paei_half_width": 0.8}), cases.names())
+    assert ok.density.paei_half_width * ok.h == pytest.approx(ok.numerics.dx)
+    with pytest.raises(ConfigError, match="paei_half_width = 0.79"):
+        build_config(raw(numerics={"h_factor": 1.25}, density={"paei_half_width": 0.79}), cases.names())
