@@ -51,7 +51,7 @@ def config_from_args(args: argparse.Namespace) -> Config:
     for (section, key), value in options.items():
         if value is not None:
             raw = merge(raw, {section: {key: value}})
-    return build_config(raw, cases.names())
+    return _validated(raw)
 
 
 # What a restart may change: when and how long to run, checkpointing, the
@@ -85,4 +85,12 @@ def config_for_restart(args: argparse.Namespace, checkpoint_config: str) -> Conf
     for key, value in (("end_time", args.end_time), ("max_steps", args.max_steps)):
         if value is not None:
             raw = merge(raw, {"run": {key: value}})
-    return build_config(raw, cases.names())
+    return _validated(raw)
+
+
+def _validated(raw: dict) -> Config:
+    """The Config of ``raw``, checked by the config's rules and by its case's
+    own (the geometry), so that --show-config refuses what a run would."""
+    cfg = build_config(raw, cases.names())
+    cases.get(cfg.case).check(cfg)
+    return cfg

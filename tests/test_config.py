@@ -179,6 +179,9 @@ def test_case_file(tmp_path):
     # argparse alone would take these for options ("expected one argument")
     (["dam_break", "--dx", "-1e-3"], ["numerics.dx = -0.001", "must be > 0"]),
     (["dam_break", "--end-time", "-inf"], ["run.end_time = -inf", "finite"]),
+    # --show-config refuses what the run would: the cases' own geometry rules
+    (["floating_body", "--set", "body.x_centre=10", "--show-config"], ["the body [9.6, 10.4]", "inside the tank"]),
+    (["dam_break", "--set", "gate.speed=100", "--show-config"], ["gate.speed = 100", "above the domain"]),
     (["dam_break", "--max-steps", "ten"], ["--max-steps", "integer"]),
     (["NOTTOML"], ["not valid TOML"]),
     (["BINARY"], ["not UTF-8"]),

@@ -1,5 +1,7 @@
 """Built-in cases: each module gives DEFAULTS (a nested dict of config
-values over the built-in defaults), a DESCRIPTION and ``build(cfg)``."""
+values over the built-in defaults), a DESCRIPTION, ``check(cfg)`` (the
+case's own geometric rules, a ConfigError if broken) and ``build(cfg)``
+(which checks first)."""
 from __future__ import annotations
 
 from types import ModuleType

@@ -18,7 +18,7 @@ series hold the fluid's load on it.
 """
 from __future__ import annotations
 
-from psph.cases.geometry import CaseSetup, body_block, tank_with_water, wall_layers
+from psph.cases.geometry import CaseSetup, body_block, domain_box, tank_with_water, wall_layers
 from psph.config import Config
 from psph.errors import ConfigError
 from psph.particles import Particles
@@ -42,16 +42,24 @@ def gate_outline(cfg: Config) -> tuple[float, float, float, float]:
     return t.water_width, t.water_width + thickness, 0.0, t.water_depth + thickness
 
 
-def _add_gate(cfg: Config, tank: CaseSetup) -> CaseSetup:
+def check(cfg: Config) -> None:
+    """The gate (if any) fits beside the column and stays inside the domain."""
+    if cfg.gate.speed <= 0:
+        return
     x0, x1, y0, y1 = gate_outline(cfg)
     top_at_end = y1 + cfg.gate.speed * cfg.run.end_time
     if x1 >= cfg.tank.width:
         raise ConfigError(f"tank.water_width = {cfg.tank.water_width:g}: no room for the gate "
                           f"({x1 - x0:g} m thick) between the water and the right wall")
-    if top_at_end > tank.box[3]:
+    top = domain_box(cfg)[3]
+    if top_at_end > top:
         raise ConfigError(f"gate.speed = {cfg.gate.speed:g} m/s lifts the gate's top to {top_at_end:g} m "
                           f"by run.end_time = {cfg.run.end_time:g} s, above the domain "
-                          f"({tank.box[3]:g} m, twice tank.height)")
+                          f"({top:g} m, twice tank.height)")
+
+
+def _add_gate(cfg: Config, tank: CaseSetup) -> CaseSetup:
+    x0, x1, y0, y1 = gate_outline(cfg)
     cg = (0.5 * (x0 + x1), 0.5 * (y0 + y1))
     gate = body_block((x0, x1, y0, y1), cg, cfg, tank.particles.n)
     # mass and inertia of the plate as if it were water: a fixed body never uses them
@@ -63,5 +71,6 @@ def _add_gate(cfg: Config, tank: CaseSetup) -> CaseSetup:
 
 
 def build(cfg: Config) -> CaseSetup:
+    check(cfg)
     tank = tank_with_water(cfg, (0.0, cfg.tank.water_width), cfg.tank.water_depth)
     return _add_gate(cfg, tank) if cfg.gate.speed > 0 else tank

@@ -34,7 +34,8 @@ def body_outline(cfg: Config) -> tuple[float, float, float, float]:
             b.y_centre - 0.5 * b.height, b.y_centre + 0.5 * b.height)
 
 
-def _check(cfg: Config) -> None:
+def check(cfg: Config) -> None:
+    """The body lies inside the tank, is resolved, and its CG lies within it."""
     x0, x1, y0, y1 = body_outline(cfg)
     t = cfg.tank
     if x0 <= 0 or x1 >= t.width or y0 <= 0 or y1 >= t.height:
@@ -47,7 +48,7 @@ def _check(cfg: Config) -> None:
 
 
 def build(cfg: Config) -> CaseSetup:
-    _check(cfg)
+    check(cfg)
     x0, x1, y0, y1 = body_outline(cfg)
 
     def outside_body(x, y):

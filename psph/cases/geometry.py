@@ -96,7 +96,12 @@ def tank_with_water(cfg: Config, water_x: tuple[float, float], water_depth: floa
     kind = np.concatenate([np.full(n_f, FLUID, np.int8), np.full(n_w, WALL, np.int8)])
     parts = Particles.from_arrays(x=x, y=y, rho=rho, m=rho * dx * dx, kind=kind,
                                   gid=np.arange(n_f + n_w, dtype=np.int64))
-    # The lattice reaches twice the wall height: splashes and run-up jets may
-    # rise above the (open) walls and fall back; beyond that they are lost.
-    box = (-layers * dx, t.width + layers * dx, -layers * dx, 2.0 * t.height)
-    return CaseSetup(parts, box, water_depth)
+    return CaseSetup(parts, domain_box(cfg), water_depth)
+
+
+def domain_box(cfg: Config) -> tuple[float, float, float, float]:
+    """(x0, x1, y0, y1) of the domain: the tank with its wall layers, up to
+    twice the wall height.  Splashes and run-up jets may rise above the
+    (open) walls and fall back; beyond that they are lost."""
+    dx, t, layers = cfg.numerics.dx, cfg.tank, wall_layers(cfg)
+    return (-layers * dx, t.width + layers * dx, -layers * dx, 2.0 * t.height)

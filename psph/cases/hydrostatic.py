@@ -15,5 +15,9 @@ DEFAULTS = {
 }
 
 
+def check(cfg: Config) -> None:
+    """Nothing beyond the config's own rules (psph.config)."""
+
+
 def build(cfg: Config) -> CaseSetup:
     return tank_with_water(cfg, (0.0, cfg.tank.water_width), cfg.tank.water_depth)
