@@ -296,8 +296,8 @@ def _build_section(name: str, cls: type, values: Mapping[str, Any]) -> Any:
 
 
 MAX_FRAMES = 100_000  # frames per run: each is a full copy of the particles
-# time steps per run: 10^9 steps of even the hydrostatic case's 2,300
-# particles take about 7 days at the benchmark's 0.25 us per particle-step
+# time steps per run: 10^9 steps of even the hydrostatic case's 2,026
+# particles take about 6 days at the benchmark's 0.25 us per particle-step
 MAX_STEPS = 1_000_000_000
 
 
