@@ -84,8 +84,9 @@ def _bench_result(stdout: str) -> dict | None:
 
 
 def _launch(ranks: int, dx: float, steps: int, cache: str, overrides: list[str]) -> dict:
+    # each worker sets the MPI and HDF5 defaults itself (psph.parallel.environment)
     env = dict(os.environ, NUMBA_CACHE_DIR=cache, OMPI_ALLOW_RUN_AS_ROOT="1",
-               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", HDF5_USE_FILE_LOCKING="FALSE")
+               OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", "--bind-to", "core" if ranks <= os.cpu_count() else "none",
            sys.executable, "-m", "psph.bench", "--worker", "--dx", str(dx), "--steps", str(steps)]
     cmd += _set_args(overrides)
@@ -100,7 +101,7 @@ def _launch_pair(dx: float, steps: int, cache: str, overrides: list[str]) -> lis
     """Two independent one-rank runs at the same time, one per core: what the
     machine's shared resources (memory bandwidth, caches, the hypervisor)
     leave of two cores' throughput, whatever the code's communication."""
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache, HDF5_USE_FILE_LOCKING="FALSE")
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
     cmd = [sys.executable, "-m", "psph.bench", "--worker", "--dx", str(dx), "--steps", str(steps)]
     cmd += _set_args(overrides)
     procs = [subprocess.Popen(["taskset", "-c", str(core)] + cmd, stdout=subprocess.PIPE,

@@ -16,10 +16,10 @@ set_mpi_io_defaults()  # as the CLI does, before any test imports mpi4py (MPI_In
 
 
 def mpi_env() -> dict[str, str]:
-    """Environment for launching psph (or mpirun) from a test."""
+    """Environment for launching psph (or mpirun) from a test: this process's
+    (which holds the MPI and HDF5 defaults, set above) plus mpirun's as root."""
     env = dict(os.environ)
-    env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               HDF5_USE_FILE_LOCKING="FALSE", PYTHONUNBUFFERED="1")
+    env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", PYTHONUNBUFFERED="1")
     return env
 
 
