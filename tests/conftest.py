@@ -45,3 +45,38 @@ def comm():
     from psph.parallel.comm import Comm
 
     return Comm()
+
+
+def pytest_addoption(parser):
+    parser.addoption("--shard", metavar="K/N", default=None,
+                     help="run only shard K (from 0) of N: whole test modules, split by their "
+                          "measured cost (tests/shards.py); run/test runs 0/2 and 1/2 side by side")
+
+
+def pytest_collection_modifyitems(config, items):
+    spec = config.getoption("--shard")
+    if spec is None:
+        return
+    from shards import ShardSpecError, assign, parse_shard
+
+    try:
+        k, n = parse_shard(spec)
+    except ShardSpecError as exc:
+        raise pytest.UsageError(str(exc)) from None
+    owner = assign([item.path.name for item in items], n)
+    kept = [item for item in items if owner[item.path.name] == k]
+    config.hook.pytest_deselected(items=[item for item in items if owner[item.path.name] != k])
+    items[:] = kept
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A stop signal (Ctrl-C) that arrives during an in-process psph run
+    ends that run cleanly, as psph.stop does for the CLI, and the run raises
+    StopRequested instead of KeyboardInterrupt; stop the session there too,
+    as Ctrl-C anywhere else does."""
+    yield
+    from psph.errors import StopRequested
+
+    if call.excinfo is not None and call.excinfo.errisinstance(StopRequested):
+        item.session.shouldstop = str(call.excinfo.value)

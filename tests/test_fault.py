@@ -54,12 +54,12 @@ def test_bad_input_under_mpirun_is_one_clean_error():
     assert res.stderr.count("numerics.cfl = 2: must be <= 1.0") == 1, res.stderr
 
 
-def test_too_many_ranks_is_a_decomposition_error():
+def test_too_many_ranks_is_a_decomposition_error(tmp_path):
     # a tank 0.1 m wide with 4 wall layers a side: 4 lattice columns of 0.1 m
     res = subprocess.run(["mpirun", "-n", "6", "--oversubscribe", sys.executable, "-m", "psph",
                           "hydrostatic", "--dx", "0.025", "--set", "numerics.h_factor=2",
                           "--set", "tank.width=0.1", "--set", "tank.water_width=0.1",
-                          "--set", "tank.water_depth=0.1", "--quiet"],
+                          "--set", "tank.water_depth=0.1", "--quiet", "--out", str(tmp_path)],
                          capture_output=True, text=True, timeout=120, env=mpi_env(), cwd=str(ROOT))
     assert res.returncode == 2, res.stderr
     assert res.stderr.count("6 ranks is too many") == 1, res.stderr
