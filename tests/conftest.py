@@ -64,8 +64,10 @@ def pytest_collection_modifyitems(config, items):
     except ShardSpecError as exc:
         raise pytest.UsageError(str(exc)) from None
     owner = assign([item.path.name for item in items], n)
-    kept = [item for item in items if owner[item.path.name] == k]
-    config.hook.pytest_deselected(items=[item for item in items if owner[item.path.name] != k])
+    kept, dropped = [], []
+    for item in items:
+        (kept if owner[item.path.name] == k else dropped).append(item)
+    config.hook.pytest_deselected(items=dropped)
     items[:] = kept
 
 
