@@ -192,6 +192,21 @@ def test_restart_never_discards_output_that_later_checkpoints_continue(tmp_path)
     assert (out / "result.h5").read_bytes() == before["result.h5"]
 
 
+def test_a_checkpoint_before_a_restarts_first_record_keeps_the_earlier_records(tmp_path):
+    """A restarted run checkpoints before it records anything: that
+    checkpoint must still hold the result file's series lengths, or a
+    restart from it cuts away every record of the earlier segments (it
+    did: /diagnostics/step came out [10, 12] instead of [0, 10, 12])."""
+    psph_ok(["hydrostatic", "--max-steps", "12", "--out", str(tmp_path / "ref")])
+    out = tmp_path / "chain"
+    psph_ok(["hydrostatic", "--max-steps", "3", "--set", "output.checkpoint_every=2", "--out", str(out)])
+    psph_ok(["--restart", str(out / "checkpoints" / "step_00000003.h5"), "--max-steps", "6"])
+    with h5py.File(out / "result.h5", "r") as f:  # the case in point: the second segment's only
+        assert f["diagnostics/step"][()].tolist() == [0, 6]  # record is its last, after the checkpoints
+    psph_ok(["--restart", str(out / "checkpoints" / "step_00000006.h5"), "--max-steps", "12"])
+    assert_same_results(tmp_path / "ref" / "result.h5", out / "result.h5")
+
+
 def test_restart_never_prunes_another_runs_checkpoints(tmp_path):
     """--out into a folder with another run's checkpoints (and no result
     file): the restart's pruning would delete them; refused."""

@@ -116,10 +116,13 @@ class ResultWriter:
         return self
 
     def series_lengths(self) -> dict[str, int]:
-        """Records written so far per time series dataset ("group/name");
-        call after :meth:`flush`."""
+        """Records in the file per time series dataset ("group/name"), call
+        after :meth:`flush`.  Every group but /frames is a time series,
+        including those a resumed run has not yet recorded into: a
+        checkpoint written before a restarted run's first record must still
+        keep the records of the earlier segments."""
         return {f"{g}/{n}": int(self.file[g][n].shape[0])
-                for g in self._series if g in self.file for n in self.file[g]}
+                for g in self.file if g != "frames" for n in self.file[g]}
 
     # ---------------------------------------------------------- frames
     def write_frame(self, index: int, time: float, step: int, n_total: int,
