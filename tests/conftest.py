@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -26,12 +27,15 @@ def mpi_env() -> dict[str, str]:
 def run_psph(args: list[str], timeout: float = 300, ranks: int = 0,
              env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     """Run ``python -m psph ARGS`` (under ``mpirun -n ranks`` when ranks > 0),
-    in ``env`` (default :func:`mpi_env`)."""
+    in ``env`` (default :func:`mpi_env`), from an empty scratch folder: a run
+    that was given no ``--out`` writes into that folder's ``out/CASE`` (then
+    removed), never into the checkout, where a user's own run may be."""
     cmd = [sys.executable, "-m", "psph", *args]
     if ranks:
         cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", *cmd]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env or mpi_env(),
-                          cwd=str(ROOT))
+    with tempfile.TemporaryDirectory(prefix="psph-test-cwd-") as cwd:
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                              env=env or mpi_env(), cwd=cwd)
 
 
 def stderr_of(exc: subprocess.TimeoutExpired) -> str:

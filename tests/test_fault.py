@@ -46,10 +46,12 @@ def test_exception_on_one_rank_ends_the_job():
     assert "error on rank 1: ZeroDivisionError" in res.stderr
 
 
-def test_bad_input_under_mpirun_is_one_clean_error():
+def test_bad_input_under_mpirun_is_one_clean_error(tmp_path):
+    # no --out: run from tmp_path, so that a run which went ahead anyway
+    # would write into tmp_path/out, not into the checkout
     res = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-m", "psph",
                           "dam_break", "--set", "numerics.cfl=2"],
-                         capture_output=True, text=True, timeout=60, env=mpi_env(), cwd=str(ROOT))
+                         capture_output=True, text=True, timeout=60, env=mpi_env(), cwd=str(tmp_path))
     assert res.returncode == 2
     assert res.stderr.count("numerics.cfl = 2: must be <= 1.0") == 1, res.stderr
 
