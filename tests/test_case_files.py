@@ -1,4 +1,6 @@
-"""The TOML case files under run/ are accepted and match the built-in cases."""
+"""The TOML case files under run/ are accepted and equal the built-in cases
+exactly, every float to the last bit, so that ``python -m psph run/CASE.toml``
+and ``python -m psph CASE`` are the same run bit for bit."""
 import pytest
 
 from psph.__main__ import make_parser
@@ -11,11 +13,7 @@ from conftest import ROOT
 def test_case_file_equals_builtin(name):
     from_file = config_from_args(make_parser().parse_args([str(ROOT / "run" / f"{name}.toml")]))
     builtin = config_from_args(make_parser().parse_args([name]))
-    for section in ("tank", "numerics", "run", "output", "density", "body", "gate", "fluid"):
+    for section in from_file.__dataclass_fields__:
         a, b = getattr(from_file, section), getattr(builtin, section)
-        for field in a.__dataclass_fields__:
-            va, vb = getattr(a, field), getattr(b, field)
-            if isinstance(vb, float):
-                assert va == pytest.approx(vb, rel=1e-12), (section, field)
-            else:
-                assert va == vb, (section, field)
+        assert a == b, (section, a, b)
+    assert from_file == builtin
