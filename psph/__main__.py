@@ -55,21 +55,25 @@ def _path(name: str):
 
 
 def make_parser(show_help: bool = True) -> argparse.ArgumentParser:
-    p = _Parser(prog="python -m psph", description="2D SPH with PAEI density correction")
+    p = _Parser(prog="python -m psph", description="2D SPH with PAEI density correction",
+                epilog="exit codes: 0 done, 1 other failure, 2 bad input, 3 blow-up detected, "
+                       "4 stopped by a signal (after writing a checkpoint)")
     p.show_help = show_help
     p.add_argument("case", nargs="?", help="built-in case name or path to a TOML case file")
-    p.add_argument("--out", type=_path("--out"), help="output folder (result file DIR/result.h5); default out/CASE")
-    p.add_argument("--end-time", type=_number(float, "--end-time"), help="simulated end time [s]")
-    p.add_argument("--max-steps", type=_number(int, "--max-steps"), help="stop after N steps")
-    p.add_argument("--dx", type=_number(float, "--dx"), help="particle spacing [m]")
+    p.add_argument("--out", type=_path("--out"), metavar="DIR",
+                   help="output folder (result file DIR/result.h5); default out/CASE")
+    p.add_argument("--end-time", type=_number(float, "--end-time"), help="simulated end time [s] (run.end_time)")
+    p.add_argument("--max-steps", type=_number(int, "--max-steps"), metavar="N",
+                   help="stop after N steps (run.max_steps; 0 = no limit)")
+    p.add_argument("--dx", type=_number(float, "--dx"), help="particle spacing [m] (numerics.dx)")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a config value (repeatable)")
     p.add_argument("--restart", type=_path("--restart"), metavar="CHECKPOINT",
-                   help="continue the run of a checkpoint file (DIR/checkpoints/step_N.h5), on any rank count")
+                   help="continue the run of a checkpoint file (DIR/checkpoints/step_NNNNNNNN.h5), on any rank count")
     p.add_argument("--list", action="store_true", help="list the built-in cases")
     p.add_argument("--version", action="store_true",
                    help="print psph's version, its source revision and the software versions")
-    p.add_argument("--show-config", action="store_true", help="print the effective config and exit")
-    p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--show-config", action="store_true", help="print the effective config (TOML) and exit; a config a run would refuse is refused (exit 2)")
+    p.add_argument("--quiet", action="store_true", help="nothing on stdout (no config echo, progress or done line); warnings and errors still go to stderr")
     return p
 
 
