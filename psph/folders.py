@@ -18,7 +18,7 @@ from typing import IO
 from psph.config import Config
 from psph.errors import ConfigError, OutputError
 from psph.io.checkpoint import checkpoint_step, list_checkpoints, read_checkpoint_attrs
-from psph.io.hdf5 import write_refusal
+from psph.io.hdf5 import read_attrs, write_refusal
 
 
 def refuse_earlier_checkpoints(out_dir: Path) -> None:
@@ -59,8 +59,9 @@ def make_output_folder(out_dir: Path) -> None:
     refusal = write_refusal(out_dir)
     if refusal:
         raise ConfigError(f"output folder {out_dir} (--out): cannot write in it ({refusal})")
-    if (out_dir / "result.h5").is_dir():
-        raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'result.h5'} is a folder")
+    for name in ("result.h5", "result.xmf"):  # the XDMF index is written at the end of the run
+        if (out_dir / name).is_dir():
+            raise ConfigError(f"output folder {out_dir} (--out): {out_dir / name} is a folder")
     if (out_dir / "checkpoints").exists() and not (out_dir / "checkpoints").is_dir():
         raise ConfigError(f"output folder {out_dir} (--out): {out_dir / 'checkpoints'} is not a folder")
 
@@ -155,12 +156,20 @@ def _run_id_of(checkpoint: Path) -> str | None:
         return None  # unreadable: not this run's either
 
 
-def copy_result(original: Path, result: Path) -> None:
-    """A restart into another folder starts from a copy of the result file."""
+def copy_result(original: Path, result: Path, run_id: str) -> bool:
+    """A restart into another folder starts from a copy of the result file;
+    True when this call made the copy.  A result file already in that
+    folder is refused, not reused: it holds other output (another run, or
+    a branch of this one continued from another checkpoint), and cutting it
+    back to this checkpoint's frame and record counts would mix the two.
+    (Call on one rank.)"""
+    in_place = result.resolve() == original.resolve()
+    if in_place and result.exists():
+        return False
     if result.exists():
-        return
+        _refuse_existing_result(result, run_id)
     if not original.exists():
-        into = "" if result == original else f" into {result.parent}"
+        into = "" if in_place else f" into {result.parent}"
         raise ConfigError(f"cannot continue the run{into}: its result file {original} (beside "
                           f"the checkpoints/ folder) does not exist")
     try:
@@ -168,3 +177,16 @@ def copy_result(original: Path, result: Path) -> None:
     except OSError as exc:
         raise ConfigError(f"cannot copy {original} to {result} (--out): "
                           f"{exc.strerror or exc}") from None
+    return True
+
+
+def _refuse_existing_result(result: Path, run_id: str) -> None:
+    try:
+        found = str(read_attrs(result).get("run_id", ""))
+    except (OSError, UnicodeDecodeError):  # not readable: not this run's output either
+        found = ""
+    whose = ("output of this run continued from another checkpoint" if found == run_id else
+             f"another run (run_id {found or 'none'}, the checkpoint's is {run_id})")
+    raise ConfigError(f"cannot continue the run into {result.parent} (--out): its result file holds "
+                      f"{whose}; choose an empty --out folder, or continue from "
+                      f"{result.parent / 'checkpoints'} in place")

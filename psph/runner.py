@@ -230,10 +230,15 @@ def open_for_restart(checkpoint: Path, result: Path, comm: Comm, schedule: Sched
     A restart into another folder (--out) starts from a copy of the original
     result file (the one beside the checkpoints/ folder)."""
     original = checkpoint.resolve().parent.parent / "result.h5"
-    comm.agree(lambda: copy_result(original, result) if comm.rank == 0 else None)
-    with restart_input(f"--restart {checkpoint}"):  # a result file not this run's
-        return ResultWriter.resume(result, comm.mpi, schedule.frame + 1, schedule.series_lengths,
-                                   run_id=schedule.run_id, step=step, attrs=attrs)
+    copied = comm.agree(lambda: copy_result(original, result, schedule.run_id) if comm.rank == 0 else False)
+    try:
+        with restart_input(f"--restart {checkpoint}"):  # a result file not this run's
+            return ResultWriter.resume(result, comm.mpi, schedule.frame + 1, schedule.series_lengths,
+                                       run_id=schedule.run_id, step=step, attrs=attrs)
+    except PsphError:
+        if copied:  # refused: take back the copy, so that --out is as it was
+            result.unlink(missing_ok=True)
+        raise
 
 
 def _record(writer: ResultWriter, comm: Comm, state: RunState, prm: SolverParams,
@@ -289,7 +294,8 @@ class TimeLoop:
         while not run.reached(state.step, state.t):
             self.step(state, run.end_time, run.time_tolerance)
             progress(state)
-            stopped = self.after_step(state, stop)
+            # a stop asked for in the last step: the run is done, not stopped
+            stopped = self.after_step(state, stop) and not run.reached(state.step, state.t)
             if stopped:
                 break
         state.timings["loop"] = time.perf_counter() - loop_start
@@ -313,8 +319,13 @@ class TimeLoop:
         progress(state, force=True)
 
     def step(self, state: RunState, end_time: float, eps: float) -> None:
-        """One step, clipped to land on the next frame time or the end."""
-        target = min((self.schedule.frame + 1) * self.cfg.output.interval, end_time)
+        """One step, clipped to land on the next frame time or the end.  An
+        end time that equals a frame time up to round-off (0.3 against
+        3 x 0.1 = 0.30000000000000004) is that frame time: the last frame is
+        then on the schedule, and a restart with a later end time takes the
+        steps the longer run took (else it would first step ~1e-17 s)."""
+        frame_time = (self.schedule.frame + 1) * self.cfg.output.interval
+        target = frame_time if frame_time <= end_time + eps else end_time
         dt = state.dt
         landing = state.t + dt >= target - eps
         if landing:
@@ -327,7 +338,7 @@ class TimeLoop:
         except (BlowUpError, MigrationError) as exc:  # both raised on every rank
             raise self.blow_up(exc, failed_step=self.last_good_step + 1) from None
         state.t = target if landing else state.t + dt
-        if landing and target == (self.schedule.frame + 1) * self.cfg.output.interval:
+        if landing and target == frame_time:
             self.write_frame(state, self.schedule.frame + 1)
 
     def after_step(self, state: RunState, stop: StopRequest) -> bool:

@@ -188,15 +188,18 @@ def test_case_file(tmp_path):
     (["hydrostatic", "--out", "NOTTOML"], ["bad.toml (--out)", "exists and is not a folder"]),
     (["hydrostatic", "--out", "NOTTOML/sub"], ["sub (--out)", "cannot create it"]),
     (["hydrostatic", "--out", "RESDIR"], ["result.h5 is a folder"]),
+    (["hydrostatic", "--out", "XMFDIR"], ["result.xmf is a folder"]),  # once found only after the run
     (["hydrostatic", "--out", ""], ["--out expects a path", "empty"]),
 ])
 def test_cli_bad_input_one_line_exit_2(tmp_path, argv, words):
     (tmp_path / "bad.toml").write_text("this is = = not toml [\n")
     (tmp_path / "bin.toml").write_bytes(b'case = "\xff\xfe"\n')
     (tmp_path / "res" / "result.h5").mkdir(parents=True)
+    (tmp_path / "xmf" / "result.xmf").mkdir(parents=True)
     argv = [a.replace("NOTTOML", str(tmp_path / "bad.toml")) if a.startswith("NOTTOML") else
             str(tmp_path / "bin.toml") if a == "BINARY" else
-            str(tmp_path / "res") if a == "RESDIR" else a for a in argv]
+            str(tmp_path / "res") if a == "RESDIR" else
+            str(tmp_path / "xmf") if a == "XMFDIR" else a for a in argv]
     res = run_psph(argv, timeout=60)
     assert res.returncode == 2, res.stderr
     lines = res.stderr.strip().splitlines()

@@ -131,6 +131,11 @@ def _shorten_rho(f):
     f["particles/rho"] = rho
 
 
+def _drop_series_lengths(f):
+    for key in [k for k in f.attrs if k.startswith("series:")]:
+        del f.attrs[key]
+
+
 def _replace_bodies(f, value):
     del f["bodies"]
     if value is None:
@@ -149,6 +154,7 @@ def _replace_bodies(f, value):
     (lambda f: f.attrs.__setitem__("failed_step", 11), "is a blow-up dump"),
     (lambda f: _replace_bodies(f, None), "/bodies a dataset"),
     (lambda f: _replace_bodies(f, np.zeros((1, 9))), "holds 1 bodies; its case has 0"),
+    (_drop_series_lengths, "does not give the length of /diagnostics/"),  # once cut every record
 ])
 def test_checkpoint_with_damaged_contents_is_one_clean_error(tmp_path, edit, message):
     """Damage inside a readable file (a short field, a missing dataset or
@@ -157,9 +163,12 @@ def test_checkpoint_with_damaged_contents_is_one_clean_error(tmp_path, edit, mes
     bad = tmp_path / "base" / "checkpoints" / "step_00000010.h5"
     with h5py.File(bad, "r+") as f:
         edit(f)
+    result = tmp_path / "base" / "result.h5"
+    before = result.read_bytes()
     res = run_psph(["--restart", str(bad), "--max-steps", "20"], timeout=120)
     assert res.returncode == 2 and message in res.stderr, res.stderr
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+    assert result.read_bytes() == before
 
 
 def test_restart_never_touches_another_runs_result_file(tmp_path):
@@ -205,6 +214,59 @@ def test_a_checkpoint_before_a_restarts_first_record_keeps_the_earlier_records(t
         assert f["diagnostics/step"][()].tolist() == [0, 6]  # record is its last, after the checkpoints
     psph_ok(["--restart", str(out / "checkpoints" / "step_00000006.h5"), "--max-steps", "12"])
     assert_same_results(tmp_path / "ref" / "result.h5", out / "result.h5")
+
+
+def test_a_refused_restart_leaves_the_result_files_as_they_were(tmp_path):
+    """Every check comes before any change: a result file with fewer
+    records than the checkpoint expects keeps its frames (the frames after
+    the checkpoint's were once deleted before the records were checked), and
+    a refused restart into another folder takes back its copy."""
+    restart_error([], tmp_path)
+    result = tmp_path / "base" / "result.h5"
+    with h5py.File(result, "r+") as f:
+        assert len(f["frames"]) == 2  # frame 0 and the end frame, which the checkpoint does not hold
+        f["diagnostics/dt"].resize(0, axis=0)
+    before = result.read_bytes()
+    for out in ([], ["--out", str(tmp_path / "elsewhere")]):
+        res = restart_error(["--restart", "CKPT", "--max-steps", "20", *out], tmp_path)
+        assert res.returncode == 2 and "/diagnostics/dt records" in res.stderr, res.stderr
+        assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+        assert result.read_bytes() == before
+    assert not (tmp_path / "elsewhere" / "result.h5").exists()
+
+
+def test_a_restart_into_a_folder_with_a_result_file_is_refused(tmp_path):
+    """--out holding a branch of the same run (continued from an earlier
+    checkpoint): cutting it back to a later checkpoint's counts once mixed
+    the branch's end frame and record into the continued run."""
+    out = tmp_path / "run"
+    psph_ok(["hydrostatic", "--max-steps", "20", "--out", str(out),
+             "--set", "output.checkpoint_every=10", "--set", "output.interval=0.002"])
+    branch = tmp_path / "branch"
+    psph_ok(["--restart", str(out / "checkpoints" / "step_00000010.h5"), "--max-steps", "15",
+             "--out", str(branch)])
+    before = (branch / "result.h5").read_bytes()
+    res = run_psph(["--restart", str(out / "checkpoints" / "step_00000020.h5"), "--max-steps", "30",
+                    "--out", str(branch)], timeout=120)
+    assert res.returncode == 2, res.stderr
+    assert "holds output of this run continued from another checkpoint" in res.stderr, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+    assert (branch / "result.h5").read_bytes() == before
+
+
+def test_an_end_time_on_the_frame_grid_up_to_round_off_continues_exactly(tmp_path):
+    """end_time 0.009 is three frame intervals of 0.003 only up to round-off:
+    the run must end on the frame time, so that continuing it to 0.018
+    equals the run to 0.018 (it once ended on 0.009, wrote its last frame
+    off the schedule, and the restart took a 1e-18 s step first)."""
+    assert 3 * 0.003 != 0.009  # the premise: the frame time and the end time differ in the last bit
+    grid = ["--set", "output.interval=0.003"]
+    psph_ok(["hydrostatic", "--end-time", "0.018", *grid, "--out", str(tmp_path / "ref")])
+    first = tmp_path / "first"
+    psph_ok(["hydrostatic", "--end-time", "0.009", *grid, "--set", "output.checkpoint_every=100000",
+             "--out", str(first)])
+    psph_ok(["--restart", str(list_checkpoints(first / "checkpoints")[-1]), "--end-time", "0.018"])
+    assert_same_results(tmp_path / "ref" / "result.h5", first / "result.h5")
 
 
 def test_restart_never_prunes_another_runs_checkpoints(tmp_path):

@@ -15,6 +15,11 @@ import h5py
 import pytest
 
 from conftest import ROOT, mpi_env, run_psph
+from physics_runs import case_config
+from psph.errors import StopRequested
+from psph.parallel.comm import Comm
+from psph.runner import run_case
+from psph.stop import StopRequest
 from psph.io.checkpoint import list_checkpoints
 from result_files import assert_same_results
 
@@ -174,3 +179,27 @@ def test_a_signal_delivered_twice_is_one_stop_request():
                          timeout=60, cwd=str(ROOT))
     assert "stop requested by SIGUSR1" in res.stdout, res.stderr
     assert "NOT REACHED" not in res.stdout and res.returncode == -signal.SIGUSR1
+
+
+class _AlreadyRequested(StopRequest):
+    """A stop request that came before the first step."""
+
+    @property
+    def requested(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize("max_steps, stops", [(1, False), (3, True)])
+def test_a_stop_asked_for_in_the_last_step_finishes_the_run(tmp_path, max_steps, stops):
+    """The stop is seen after step 1.  A run that ends there is done: it
+    finishes (exit 0), where it once stopped with exit 4 and a --restart
+    command that restart then refused (nothing left to run).  A run with
+    steps left stops (the control: the request does stop a run)."""
+    cfg = case_config("hydrostatic", run={"max_steps": max_steps})
+    if stops:
+        with pytest.raises(StopRequested, match="after step 1 "):
+            run_case(cfg, Comm(), tmp_path, quiet=True, stop=_AlreadyRequested())
+    else:
+        run_case(cfg, Comm(), tmp_path, quiet=True, stop=_AlreadyRequested())
+    with h5py.File(tmp_path / "result.h5", "r") as f:
+        assert f["diagnostics/step"][-1] == 1

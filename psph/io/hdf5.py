@@ -170,21 +170,26 @@ class ResultWriter:
 
 
 def _truncate(f: h5py.File, n_frames: int, series_lengths: Mapping[str, int]) -> None:
-    """Drop frames from index n_frames on and shorten the series (collective)."""
+    """Drop frames from index n_frames on and shorten the series to
+    ``series_lengths`` (collective).  Everything is checked before anything
+    changes, so a refused restart leaves the file as it was."""
     names = sorted(f["frames"]) if "frames" in f else []
     if len(names) < n_frames or names[:n_frames] != [f"{i:06d}" for i in range(n_frames)]:
         raise OutputError(f"cannot restart: {f.filename} holds {len(names)} frames, "
                           f"the checkpoint expects frames 0..{n_frames - 1}")
+    in_file = {f"{g}/{n}" for g in f if g != "frames" for n in f[g]}
+    unlisted = sorted(in_file - set(series_lengths))
+    if unlisted:  # every series starts at step 0: the checkpoint must know each one's length
+        raise OutputError(f"cannot restart: the checkpoint does not give the length of /{unlisted[0]} "
+                          f"(a damaged checkpoint, or one written by psph before 2026-12-18 after "
+                          f"a restart); restart from an earlier checkpoint")
+    for key, length in series_lengths.items():
+        if key not in in_file or f[key].shape[0] < length:
+            raise OutputError(f"cannot restart: {f.filename} has fewer than {length} /{key} records")
     for name in names[n_frames:]:
         del f["frames"][name]
     for key, length in series_lengths.items():
-        group, name = key.split("/")
-        if group not in f or name not in f[group] or f[group][name].shape[0] < length:
-            raise OutputError(f"cannot restart: {f.filename} has fewer than {length} /{key} records")
-        f[group][name].resize(length, axis=0)
-    groups = {k.split("/")[0] for k in series_lengths}
-    for group in set(f) - groups - {"frames"}:  # series first recorded after the checkpoint
-        del f[group]
+        f[key].resize(length, axis=0)
 
 
 def write_rows_collective(dset: h5py.Dataset, lo: int, data: np.ndarray) -> None:
