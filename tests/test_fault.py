@@ -101,3 +101,17 @@ def test_closed_stdout_during_the_run_stops_it_in_one_line():
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
                          env=mpi_env())
     assert res.returncode == 1 and res.stderr.strip() == CLOSED_STDOUT
+
+
+def test_a_full_disk_is_one_error_line_and_exit_1(tmp_path):
+    """The result file's writes fail (it is /dev/full): the one line naming
+    an operating-system error, exit 1.  It once went on into h5py's
+    tracebacks at exit and a segfault in HDF5's close at MPI_Finalize
+    (exit 139).  (Open MPI's I/O layer adds its own line on the write.)"""
+    (tmp_path / "result.h5").symlink_to("/dev/full")
+    res = subprocess.run([sys.executable, "-m", "psph", "hydrostatic", "--max-steps", "5", "--quiet",
+                          "--out", str(tmp_path)], capture_output=True, text=True, timeout=120,
+                         env=mpi_env(), cwd=str(tmp_path))
+    assert res.returncode == 1, res.stderr[-3000:]
+    assert res.stderr.count("psph: error on rank 0: an operating-system error") == 1, res.stderr
+    assert "Traceback" not in res.stderr and "Exception ignored" not in res.stderr, res.stderr

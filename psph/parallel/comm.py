@@ -139,12 +139,16 @@ class Comm:
             MPI.Finalize()
 
     def abort(self, code: int) -> None:
-        """Bring every rank down (MPI_Abort); a one-rank run simply exits."""
+        """Bring every rank down (MPI_Abort); a one-rank run exits at once
+        (os._exit).  An exit through Python would leave HDF5 to close the
+        open files at MPI_Finalize, and after a failed write (a full disk)
+        HDF5 crashes there: a segfault, exit 139, under a stack of h5py
+        tracebacks, instead of the one line already printed."""
         sys.stdout.flush()
         sys.stderr.flush()
         if self.size > 1:
             self.mpi.Abort(code)
-        raise SystemExit(code)
+        os._exit(code)
 
 
 def _rebuild_error(type_name: str, message: str) -> PsphError:
