@@ -3,6 +3,7 @@ scripts read only the HDF5 file; floating_body.py and floating_body_study.py
 also import psph.exact for the exact equilibrium they compare with."""
 from __future__ import annotations
 
+import math
 import sys
 import tomllib
 from pathlib import Path
@@ -37,6 +38,14 @@ def fail(message: str) -> NoReturn:
     raise SystemExit(2)
 
 
+def checked_time(option: str, value: float | None) -> float | None:
+    """``value`` of a time option (``--tmax``, ``--time``), once known to be
+    finite and >= 0 (None stays None); otherwise :func:`fail`."""
+    if value is not None and not (math.isfinite(value) and value >= 0.0):
+        fail(f"{option} = {value}: expected a finite number >= 0")
+    return value
+
+
 def checked_result(path: str | Path, cases: tuple[str, ...] = ()) -> Path:
     """``path`` as a Path once it is known to be a psph result file (of one of
     ``cases``, when given); otherwise :func:`fail` names what is wrong."""
@@ -62,7 +71,11 @@ def read_tx_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     p = Path(path)
     if not p.is_file():
         fail(f"{p}: no such file")
-    rows = [line.strip() for line in p.read_text().splitlines()
+    try:
+        text = p.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        fail(f"{p}: not a readable text CSV ({exc})")
+    rows = [line.strip() for line in text.splitlines()
             if line.strip() and not line.lstrip().startswith("#")]
     if not rows or rows[0].replace(" ", "") != "T,X":
         fail(f"{p}: expected a CSV with the header T,X")
@@ -79,7 +92,10 @@ def read_config(path: str | Path) -> dict:
     """The effective configuration stored in the result file's root attrs."""
     with h5py.File(str(path), "r") as f:
         text = f.attrs["config"]
-    return tomllib.loads(text.decode() if isinstance(text, bytes) else text)
+    try:
+        return tomllib.loads(text.decode() if isinstance(text, bytes) else str(text))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        fail(f"{path}: damaged config attribute, not TOML ({exc})")
 
 
 def frames(path: str | Path, fields: tuple[str, ...] = ("kind", "x", "p")) -> Iterator[dict]:
@@ -94,8 +110,21 @@ def frames(path: str | Path, fields: tuple[str, ...] = ("kind", "x", "p")) -> It
 
 
 def series(path: str | Path, group: str) -> dict[str, np.ndarray]:
+    """The time series datasets of ``/group``."""
     with h5py.File(str(path), "r") as f:
+        if group not in f:
+            fail(f"{path}: no /{group} group (a damaged or incomplete result file)")
         return {k: f[group][k][()] for k in f[group]}
+
+
+def last_frame(path: str | Path, fields: tuple[str, ...] = ("kind", "x", "p")) -> dict:
+    """The run's last frame."""
+    last = None
+    for last in frames(path, fields):
+        pass
+    if last is None:
+        fail(f"{path}: no frames in /frames")
+    return last
 
 
 def frame_at(path: str | Path, time: float, fields: tuple[str, ...] = ("kind", "x", "p", "v", "rho")) -> dict:
@@ -105,13 +134,16 @@ def frame_at(path: str | Path, time: float, fields: tuple[str, ...] = ("kind", "
         if best is None or abs(fr["time"] - time) < abs(best["time"] - time):
             best = fr
     if best is None:
-        raise SystemExit(f"{path} has no frames")
+        fail(f"{path}: no frames in /frames")
     for fr in frames(path, fields):
         if fr["step"] == best["step"] and fr["time"] == best["time"]:
             return fr
-    raise SystemExit("frame vanished while reading")
+    fail(f"{path}: the frame at t = {best['time']:g} s vanished while reading")
 
 
 def savefig(fig, path: str | Path) -> None:
-    fig.savefig(str(path), dpi=120, bbox_inches="tight")
+    try:
+        fig.savefig(str(path), dpi=120, bbox_inches="tight")
+    except OSError as exc:
+        fail(f"{path}: cannot write ({exc.strerror or exc})")
     print(f"wrote {path}")

@@ -32,7 +32,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import REFERENCE_DAM_BREAK, checked_result, frames, read_config, read_tx_csv, savefig  # noqa: E402
+from common import (REFERENCE_DAM_BREAK, checked_result, checked_time, fail, frames,  # noqa: E402
+                    read_config, read_tx_csv, savefig)
 
 
 def front_position(x: np.ndarray, dx: float, min_depth: int = 1) -> float:
@@ -69,14 +70,23 @@ def reference(path: str | Path = REFERENCE_DAM_BREAK) -> tuple[np.ndarray, np.nd
     return read_tx_csv(path)
 
 
+def _points_up_to(rt: np.ndarray, tmax: float) -> np.ndarray:
+    """The mask of the reference points with T <= tmax; none is bad input."""
+    keep = rt <= tmax
+    if not keep.any():
+        fail(f"no reference point with T <= {tmax:g} (the first is at T = {rt.min():g})")
+    return keep
+
+
 def max_deviation(T: np.ndarray, X: np.ndarray, tmax: float = 2.7,
                   ref: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float, float]:
     """Largest |X_sim - X_ref| over the reference points with T <= tmax,
     the simulation interpolated linearly in T.  Returns (deviation, at T)."""
     rt, rx = ref if ref is not None else reference()
-    keep = rt <= tmax
+    keep = _points_up_to(rt, tmax)
     if T.max() < rt[keep].max():
-        raise SystemExit(f"the run ends at T = {T.max():.3f}, before T = {rt[keep].max():.3f}")
+        fail(f"the run ends at T = {T.max():.3f}, before T = {rt[keep].max():.3f} "
+             f"(the last reference point with T <= {tmax:g})")
     dev = np.abs(np.interp(rt[keep], T, X) - rx[keep])
     k = int(np.argmax(dev))
     return float(dev[k]), float(rt[keep][k])
@@ -90,7 +100,7 @@ def best_time_shift(T: np.ndarray, X: np.ndarray, tmax: float = 2.7,
     reference points with T_ref <= tmax; before its start (T < 0) the run's
     front is at rest at X = X_sim(0).  Returns (s, that deviation)."""
     rt, rx = ref if ref is not None else reference()
-    keep = rt <= tmax
+    keep = _points_up_to(rt, tmax)
     best = (0.0, math.inf)
     for s in np.arange(0.0, largest + 0.5 * step, step):
         dev = float(np.abs(np.interp(rt[keep] - s, T, X, left=X[0]) - rx[keep]).max())
@@ -120,11 +130,15 @@ def main() -> None:
     ap.add_argument("--reference", default=str(REFERENCE_DAM_BREAK),
                     help="T,X CSV of the reference front (default: Koshizuka & Oka 1996)")
     args = ap.parse_args()
+    checked_time("--tmax", args.tmax)
     res = checked_result(args.result, ("dam_break",))
     rt, rx = reference(args.reference)
     T, X = surge_front(res)
     csv = Path(args.csv) if args.csv else res.with_name("surge_front.csv")
-    np.savetxt(csv, np.stack([T, X], axis=1), delimiter=",", header="T,X", comments="")
+    try:
+        np.savetxt(csv, np.stack([T, X], axis=1), delimiter=",", header="T,X", comments="")
+    except OSError as exc:
+        fail(f"{csv}: cannot write ({exc.strerror or exc})")
     print(f"wrote {csv}")
     dev, at = max_deviation(T, X, args.tmax, (rt, rx))
     print(f"max |X - X_ref| for T <= {args.tmax}: {dev:.4f} (at T = {at:.3f})")

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, fail, read_tx_csv, savefig  # noqa: E402
+from common import checked_result, checked_time, fail, read_tx_csv, savefig  # noqa: E402
 from dam_break import best_time_shift, max_deviation, reference, surge_front  # noqa: E402
 
 SPEED_WINDOW = (1.537, 2.719)  # reference points between which the front speed is taken
@@ -49,6 +49,7 @@ def main() -> None:
     ap.add_argument("--png", default="front_comparison.png")
     ap.add_argument("--tmax", type=float, default=2.7)
     args = ap.parse_args()
+    checked_time("--tmax", args.tmax)
     ref = reference()
     fronts = []
     for spec in args.runs:  # all read before any output: a bad one stops the script at once

@@ -16,14 +16,14 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, frame_at, frames, read_config, savefig  # noqa: E402
+from common import checked_result, checked_time, frame_at, last_frame, read_config, savefig  # noqa: E402
 
 
 def pressure_errors(path: str | Path, time: float | None = None) -> dict:
     cfg = read_config(path)
     rho0, g, H = cfg["fluid"]["rho0"], cfg["fluid"]["gravity"], cfg["tank"]["water_depth"]
     if time is None:
-        fr = list(frames(path, ("kind", "x", "p")))[-1]
+        fr = last_frame(path, ("kind", "x", "p"))
     else:
         fr = frame_at(path, time, ("kind", "x", "p"))
     fl = fr["kind"] == 0
@@ -40,6 +40,7 @@ def main() -> None:
     ap.add_argument("--png", default=None)
     ap.add_argument("--time", type=float, default=None)
     args = ap.parse_args()
+    checked_time("--time", args.time)
     e = pressure_errors(checked_result(args.result, ("hydrostatic",)), args.time)
     print(f"t = {e['time']:.4g} s: |p - rho0 g (H - y)| / (rho0 g H): mean {e['mean_abs']:.4f}, "
           f"RMS {e['rms']:.4f}, max {e['max']:.4f}")

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, frame_at, read_config, savefig  # noqa: E402
+from common import checked_result, checked_time, frame_at, read_config, savefig  # noqa: E402
 
 
 def main() -> None:
@@ -19,6 +19,7 @@ def main() -> None:
     ap.add_argument("--time", type=float, required=True)
     ap.add_argument("--png", default=None)
     args = ap.parse_args()
+    checked_time("--time", args.time)
     args.result = checked_result(args.result)
     fr = frame_at(args.result, args.time, ("kind", "x", "p"))
     cfg = read_config(args.result)

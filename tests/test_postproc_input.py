@@ -8,8 +8,8 @@ import sys
 import h5py
 import pytest
 
-from common import checked_result, read_tx_csv  # postproc/
-from conftest import ROOT
+from common import checked_result, checked_time, frame_at, last_frame, read_config, read_tx_csv, series
+from conftest import ROOT, run_psph
 
 
 def result_like(path, case="dam_break", config=True, frames=True):
@@ -64,6 +64,49 @@ def test_a_malformed_front_csv_is_one_line_exit_2(tmp_path, capsys, text, words)
     err = stopped(capsys, read_tx_csv, path)
     for w in [str(path)] + words:
         assert w in err
+
+
+def test_a_binary_front_csv_is_one_line_exit_2(tmp_path, capsys):
+    path = tmp_path / "front.csv"
+    path.write_bytes(b"\x89HDF\r\n\x1a\n\xff\xfe")
+    assert "not a readable text CSV" in stopped(capsys, read_tx_csv, path)
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -1.0])
+def test_a_time_option_that_is_not_a_finite_time_is_one_line_exit_2(capsys, value):
+    assert checked_time("--tmax", 2.7) == 2.7 and checked_time("--time", None) is None
+    assert f"--tmax = {value}: expected a finite number >= 0" in stopped(capsys, checked_time, "--tmax", value)
+
+
+@pytest.mark.parametrize("read, words", [
+    (lambda p: read_config(p), ["damaged config attribute, not TOML"]),
+    (lambda p: series(p, "body"), ["no /body group"]),
+    (lambda p: last_frame(p), ["no frames in /frames"]),
+    (lambda p: frame_at(p, 0.1), ["no frames in /frames"]),
+])
+def test_a_damaged_result_file_is_one_line_exit_2(tmp_path, capsys, read, words):
+    """A file that passes checked_result but lacks what a script reads next."""
+    path = result_like(tmp_path / "r.h5")
+    with h5py.File(path, "r+") as f:
+        f.attrs["config"] = "case = = broken"
+    err = stopped(capsys, read, path)
+    for w in [str(path)] + words:
+        assert w in err
+
+
+def test_dam_break_script_bad_options_are_one_line_exit_2(tmp_path):
+    """An output it cannot write, a bad --tmax, a run too short for the
+    reference (a 3-step run: --tmax 0 keeps only the point T = 0)."""
+    res = run_psph(["dam_break", "--max-steps", "3", "--quiet", "--out", str(tmp_path)], timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    script = [sys.executable, str(ROOT / "postproc" / "dam_break.py"), str(tmp_path / "result.h5")]
+    for args, words in [(["--csv", str(tmp_path / "no" / "x.csv")], "x.csv: cannot write"),
+                        (["--png", str(tmp_path / "no" / "x.png"), "--tmax", "0"], "x.png: cannot write"),
+                        ([], "the run ends at T = 0.003, before T = 2.323"),
+                        (["--tmax", "nan"], "--tmax = nan: expected a finite number >= 0")]:
+        p = subprocess.run([*script, *args], capture_output=True, text=True, timeout=120)
+        assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
+        assert len(p.stderr.strip().splitlines()) == 1 and words in p.stderr, p.stderr
 
 
 @pytest.mark.parametrize("script, case", [("dam_break", "hydrostatic"), ("hydrostatic", "floating_body"),
