@@ -21,6 +21,8 @@ def mpi_env() -> dict[str, str]:
     (which holds the MPI and HDF5 defaults, set above) plus mpirun's as root."""
     env = dict(os.environ)
     env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", PYTHONUNBUFFERED="1")
+    if env.get("NUMBA_CACHE_DIR"):  # the runs start in scratch folders: a relative cache would be cold
+        env["NUMBA_CACHE_DIR"] = os.path.abspath(env["NUMBA_CACHE_DIR"])
     return env
 
 
