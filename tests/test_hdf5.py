@@ -44,12 +44,34 @@ def test_resume_records_segments_also_in_a_file_without_them(tmp_path):
     w.close()
     for step, expect in ((20, [[0, 3], [20, 1]]), (40, [[0, 3], [20, 1], [40, 1]]),
                          (30, [[0, 3], [20, 1], [30, 1]])):
-        w = ResultWriter.resume(path, MPI.COMM_SELF, 0, {"diagnostics/time": 1}, run_id="R",
-                                step=step, attrs={"config": f"at {step}", "n_ranks": 1})
+        w = ResultWriter.resume(path, MPI.COMM_SELF, 0, {"diagnostics/time": 1, "diagnostics/step": 1},
+                                run_id="R", step=step, attrs={"config": f"at {step}", "n_ranks": 1})
         w.close()
         attrs = read_attrs(path)
         assert attrs["segments"].tolist() == expect and attrs["config"] == f"at {step}"
         assert attrs["n_ranks"] == 1
+
+
+def test_resume_refuses_lengths_that_miss_a_series_and_changes_nothing(tmp_path):
+    """Every series starts at step 0, so a checkpoint must give each one's
+    length; one it misses was once deleted.  The refusal, like a series too
+    short, comes before any frame is dropped."""
+    import pytest
+
+    from psph.errors import OutputError
+    path = tmp_path / "r.h5"
+    w = ResultWriter(path, MPI.COMM_SELF, {"config": "c", "n_ranks": 1, "run_id": "R"})
+    w.file["frames"].create_group("000000")
+    w.file["frames"].create_group("000001")
+    w.record("diagnostics", {"time": 0.0, "step": 0})
+    w.close()
+    before = path.read_bytes()
+    for lengths, words in (({"diagnostics/time": 1}, "does not give the length of /diagnostics/step"),
+                           ({"diagnostics/time": 1, "diagnostics/step": 2}, "fewer than 2 /diagnostics/step")):
+        with pytest.raises(OutputError, match=words):
+            ResultWriter.resume(path, MPI.COMM_SELF, 1, lengths, run_id="R", step=5,
+                                attrs={"config": "d", "n_ranks": 1})
+        assert path.read_bytes() == before
 
 
 def test_a_failed_open_names_the_operating_systems_reason(tmp_path):
