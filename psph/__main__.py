@@ -72,8 +72,12 @@ def make_parser(show_help: bool = True) -> argparse.ArgumentParser:
     p.add_argument("--list", action="store_true", help="list the built-in cases")
     p.add_argument("--version", action="store_true",
                    help="print psph's version, its source revision and the software versions")
-    p.add_argument("--show-config", action="store_true", help="print the effective config (TOML) and exit; a config a run would refuse is refused (exit 2)")
-    p.add_argument("--quiet", action="store_true", help="nothing on stdout (no config echo, progress or done line); warnings and errors still go to stderr")
+    p.add_argument("--show-config", action="store_true",
+                   help="print the effective config (TOML) and exit; a config a run would refuse "
+                        "is refused (exit 2)")
+    p.add_argument("--quiet", action="store_true",
+                   help="nothing on stdout (no config echo, progress or done line); warnings and "
+                        "errors still go to stderr")
     return p
 
 

@@ -181,8 +181,8 @@ def _truncate(f: h5py.File, n_frames: int, series_lengths: Mapping[str, int]) ->
     unlisted = sorted(in_file - set(series_lengths))
     if unlisted:  # every series starts at step 0: the checkpoint must know each one's length
         raise OutputError(f"cannot restart: the checkpoint does not give the length of /{unlisted[0]} "
-                          f"(a damaged checkpoint, or one written by psph before 2026-12-18 after "
-                          f"a restart); restart from an earlier checkpoint")
+                          f"(a damaged checkpoint, or one that psph before 2026-12-18 wrote early "
+                          f"in a restarted run); restart from an earlier checkpoint")
     for key, length in series_lengths.items():
         if key not in in_file or f[key].shape[0] < length:
             raise OutputError(f"cannot restart: {f.filename} has fewer than {length} /{key} records")
