@@ -235,10 +235,24 @@ def check_state(dom: StripDomain, owned: Particles, prm: SolverParams) -> None:
     dom.raise_everywhere(("BlowUpError", problem) if problem else None)
 
 
+def hold_bodies_at_rest(prm: SolverParams, bodies: list[BodyState]) -> None:
+    """Before the first force evaluation there is no fluid load to lag, yet
+    the body particles' pressure extrapolation reads the body's acceleration
+    a_w (Adami et al. 2012, eq. 27, through g - a_w).  The bodies start at
+    rest, so take the load that holds them there: their weight, no torque
+    (a_w = 0).  A zero load meant free fall (a_w = g), which dropped the
+    hydrostatic term from the extrapolation: 7% too much lift at t = 0 at
+    L/40 (about 2.7 dx/L), a spurious kick at release."""
+    for rigid, state in zip(prm.bodies, bodies):
+        if not rigid.fixed:
+            state.fx, state.fy, state.torque = 0.0, -rigid.mass * prm.gy, 0.0
+
+
 def initialise(dom: StripDomain, owned: Particles, prm: SolverParams,
                bodies: list[BodyState] | None = None) -> RunState:
     """Rates (and body loads) at t = 0, the only extra force evaluation, and the first dt."""
     bodies = list(bodies or [])
+    hold_bodies_at_rest(prm, bodies)
     move_bodies(owned, prm, bodies, 0.0)
     amax = compute_rates(dom, owned, 0.0, prm, bodies)
     return RunState(owned=owned, dt=next_dt(dom, owned, amax, prm), bodies=bodies)

@@ -31,6 +31,25 @@ def test_fixed_body_carries_its_displaced_weight(tmp_path, offset):
     assert np.all(b["cg"] == b["cg"][0]) and np.all(b["theta"] == 0.0)
 
 
+def test_a_released_body_starts_with_the_load_of_the_same_body_held(tmp_path):
+    """At t = 0 a released body is at rest, as a held one is: the first
+    fluid load (the /body record at t = 0) must be the held body's, whose
+    wall acceleration is zero by definition.  It once took the released
+    body for falling freely (no load yet to lag: a_w = g), dropping the
+    hydrostatic term from its particles' pressure: F_y 7% above the held
+    body's at L/40, and the torque with it.  Equal to round-off: a_w is
+    F/m + g = (-m g)/m + g, zero up to one rounding."""
+    first = {}
+    for fixed in (True, False):
+        cfg = case_config("floating_body", body={"fixed": fixed}, run={"max_steps": 1})
+        b = read_series(run(cfg, tmp_path / str(fixed)), "body")
+        assert b["time"][0] == 0.0
+        first[fixed] = (b["force"][0], b["torque"][0])
+    scale = np.abs(first[True][0]).max()
+    assert np.abs(first[False][0] - first[True][0]).max() < 1e-12 * scale
+    assert abs(first[False][1] - first[True][1]) < 1e-12 * scale * cfg.body.width
+
+
 def test_body_without_offset_stays_upright(tmp_path):
     """Body, tank and water are mirror-symmetric about the body's centre
     line, so only the summation order can turn or shift the body: round-off
