@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from psph.errors import ConfigError
-from psph.physics.support import support_layers
+from psph.physics.support import VISCOUS_DT_FACTOR, support_layers
 
 
 def _spec(default: Any, *, gt: float | None = None, ge: float | None = None,
@@ -399,7 +399,7 @@ def _check_time_step_limits(cfg: Config) -> None:
     step at step 1.  c0 below sqrt(g H), the speed of the surface flow
     itself (a dam break's front runs at up to 2 sqrt(g H)), makes the flow
     supersonic; WCSPH wants c0 >= 10 |v|max (Monaghan 1994).  The viscous
-    limit cfl h^2/nu (integrate.time_step) below the guard's floor
+    limit cfl h^2/(2 nu) (integrate.time_step) below the guard's floor
     guard.dt_min_fraction cfl h/c0 would stop every run at once."""
     surface = math.sqrt(cfg.fluid.gravity * cfg.tank.water_depth)
     if cfg.c0 < surface:
@@ -407,23 +407,24 @@ def _check_time_step_limits(cfg: Config) -> None:
                           f"{surface:g} m/s, the speed of the free-surface flow itself; weakly "
                           f"compressible SPH needs about 10 sqrt(g H)")
     nu, floor = cfg.fluid.nu, cfg.guard.dt_min_fraction * cfg.h / cfg.c0
-    if nu > 0 and cfg.h * cfg.h / nu < floor:
-        raise ConfigError(f"fluid.nu = {nu:g} m2/s: the viscous time-step limit cfl h^2/nu is below "
-                          f"the guard's floor guard.dt_min_fraction cfl h/c0 (h^2/nu = {cfg.h * cfg.h / nu:.3g} s, "
+    viscous = VISCOUS_DT_FACTOR * cfg.h * cfg.h / nu if nu > 0 else math.inf
+    if viscous < floor:
+        raise ConfigError(f"fluid.nu = {nu:g} m2/s: the viscous time-step limit cfl h^2/(2 nu) is below "
+                          f"the guard's floor guard.dt_min_fraction cfl h/c0 (h^2/(2 nu) = {viscous:.3g} s, "
                           f"guard.dt_min_fraction h/c0 = {floor:.3g} s)")
     _check_step_count(cfg)
 
 
 def _check_step_count(cfg: Config) -> None:
-    """Every step is at most dt = cfl min(h/c0, h^2/nu) (integrate.time_step),
+    """Every step is at most dt = cfl min(h/c0, h^2/(2 nu)) (integrate.time_step),
     so reaching run.end_time takes at least end_time/dt steps; beyond
     MAX_STEPS the run could never end (say c0 = 1e30 m/s, or a cfl of 1e-300)."""
     h, nu = cfg.h, cfg.fluid.nu
-    dt = cfg.numerics.cfl * min(h / cfg.c0, h * h / nu if nu > 0 else math.inf)
+    dt = cfg.numerics.cfl * min(h / cfg.c0, VISCOUS_DT_FACTOR * h * h / nu if nu > 0 else math.inf)
     steps = cfg.run.end_time / dt
     if not steps <= MAX_STEPS:
         raise ConfigError(f"run.end_time = {cfg.run.end_time:g} s takes at least {steps:.3g} time steps of at most "
-                          f"cfl min(h/c0, h^2/nu) = {dt:.3g} s (numerics.cfl = {cfg.numerics.cfl:g}; c0 = "
+                          f"cfl min(h/c0, h^2/(2 nu)) = {dt:.3g} s (numerics.cfl = {cfg.numerics.cfl:g}; c0 = "
                           f"{cfg.c0:g} m/s, from fluid.c0 or fluid.c0_factor; fluid.nu = {nu:g} m2/s); at most {MAX_STEPS:.0e} steps are allowed")
 
 

@@ -284,11 +284,11 @@ def test_range_rules_cover_the_keys_that_need_one():
 
 
 def test_step_count_limit_is_enforced_at_its_bound():
-    """run.end_time / (cfl min(h/c0, h^2/nu)) steps at least: refused just
+    """run.end_time / (cfl min(h/c0, h^2/(2 nu))) steps at least: refused just
     above MAX_STEPS, accepted just below (one frame, so that the frame limit
     does not decide)."""
     cfg = build_config(raw(), cases.names())
-    dt = cfg.numerics.cfl * min(cfg.h / cfg.c0, cfg.h * cfg.h / cfg.fluid.nu)
+    dt = cfg.numerics.cfl * min(cfg.h / cfg.c0, 0.5 * cfg.h * cfg.h / cfg.fluid.nu)
     for factor, refused in ((1.0 + 1e-9, True), (1.0 - 1e-9, False)):
         t = MAX_STEPS * dt * factor
         sections = {"run": {"end_time": t}, "output": {"interval": t}}

@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from psph.physics.fluid import FLUID
+from psph.physics.support import VISCOUS_DT_FACTOR
 
 
 @njit(cache=True)
@@ -99,11 +100,12 @@ def max_speed2(vx, vy, kind):
 
 
 def time_step(cfl: float, h: float, c0: float, vmax: float, amax: float, nu: float) -> float:
-    """dt = CFL min(h/(c0 + |v|max), sqrt(h/|a|max), h^2/nu) (DESIGN section 3;
-    Monaghan 1992 and Morris et al. 1997 for the viscous limit)."""
+    """dt = CFL min(h/(c0 + |v|max), sqrt(h/|a|max), h^2/(2 nu)) (DESIGN
+    section 3; Monaghan 1992, and Morris et al. 1997 for the viscous limit:
+    0.125 h^2/nu at CFL = 0.25; VISCOUS_DT_FACTOR)."""
     dt = h / (c0 + vmax)
     if amax > 0.0:
         dt = min(dt, float(np.sqrt(h / amax)))
     if nu > 0.0:
-        dt = min(dt, h * h / nu)
+        dt = min(dt, VISCOUS_DT_FACTOR * h * h / nu)
     return cfl * dt
