@@ -134,6 +134,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--json", metavar="FILE", help="with --variant: also write the results here")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    for name, value in (("--repeat", args.repeat), ("--steps", args.steps), *(("--ranks", r) for r in args.ranks)):
+        if value < 1:
+            ap.error(f"{name} {value}: expected at least 1")
+    if not args.dx > 0:
+        ap.error(f"--dx {args.dx}: expected a positive spacing")
     if args.worker:
         _worker(args)
         return
@@ -141,7 +146,8 @@ def main(argv: list[str] | None = None) -> None:
         _compare_variants(args)
         return
     print(f"dam break, dx = {args.dx:g} m, {args.steps} steps (machine: {os.cpu_count()} cores); "
-          f"median of {args.repeat} interleaved cached runs (min in brackets)")
+          f"median of {args.repeat} interleaved cached runs (min in brackets); speed-up against "
+          f"{args.ranks[0]} rank(s)")
     print(f"{'ranks':>5} {'particles':>9} {'steps':>5} {'loop s':>14} {'us/p-step':>9} {'core-us':>8} "
           f"{'speed-up':>8} {'eff.':>5} {'comm %':>6} {'MiB/rank':>8} {'B/part':>7} {'compile s':>9} {'cached s':>8}")
     caches = {r: tempfile.mkdtemp(prefix=f"psph-bench-numba-{r}-") for r in args.ranks}

@@ -1,7 +1,7 @@
 """The benchmark's command line (the timings themselves are benchmarks, not tests)."""
 import pytest
 
-from psph.bench import _parse_variant
+from psph.bench import _parse_variant, main
 
 
 def test_variant_is_a_label_and_its_overrides():
@@ -13,6 +13,17 @@ def test_variant_is_a_label_and_its_overrides():
 def test_malformed_variant_is_a_clear_error(bad):
     with pytest.raises(SystemExit, match="expected LABEL=SECTION.KEY=VALUE"):
         _parse_variant(bad)
+
+
+@pytest.mark.parametrize("argv, words", [(["--repeat", "0"], "--repeat 0: expected at least 1"),
+                                         (["--ranks", "2", "0"], "--ranks 0: expected at least 1"),
+                                         (["--steps", "-1"], "--steps -1: expected at least 1"),
+                                         (["--dx", "nan"], "--dx nan: expected a positive spacing")])
+def test_bad_counts_are_usage_errors_before_any_run(capsys, argv, words):
+    """Refused up front (--repeat 0 once crashed after the compile run)."""
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+    assert stop.value.code == 2 and words in capsys.readouterr().err
 
 
 def test_boundary_cost_fit_recovers_known_costs():
