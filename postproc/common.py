@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import sys
 import tomllib
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator, NoReturn
 
@@ -141,9 +142,17 @@ def frame_at(path: str | Path, time: float, fields: tuple[str, ...] = ("kind", "
     fail(f"{path}: the frame at t = {best['time']:g} s vanished while reading")
 
 
-def savefig(fig, path: str | Path) -> None:
+@contextmanager
+def writing(path: str | Path) -> Iterator[None]:
+    """Around the writing of an output file: an OSError (no such folder, no
+    permission, a full disk) is :func:`fail` naming the file."""
     try:
-        fig.savefig(str(path), dpi=120, bbox_inches="tight")
+        yield
     except OSError as exc:
         fail(f"{path}: cannot write ({exc.strerror or exc})")
+
+
+def savefig(fig, path: str | Path) -> None:
+    with writing(path):
+        fig.savefig(str(path), dpi=120, bbox_inches="tight")
     print(f"wrote {path}")

@@ -33,7 +33,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import (REFERENCE_DAM_BREAK, checked_result, checked_time, fail, frames,  # noqa: E402
-                    read_config, read_tx_csv, savefig)
+                    read_config, read_tx_csv, savefig, writing)
 
 
 def front_position(x: np.ndarray, dx: float, min_depth: int = 1) -> float:
@@ -135,10 +135,8 @@ def main() -> None:
     rt, rx = reference(args.reference)
     T, X = surge_front(res)
     csv = Path(args.csv) if args.csv else res.with_name("surge_front.csv")
-    try:
+    with writing(csv):
         np.savetxt(csv, np.stack([T, X], axis=1), delimiter=",", header="T,X", comments="")
-    except OSError as exc:
-        fail(f"{csv}: cannot write ({exc.strerror or exc})")
     print(f"wrote {csv}")
     dev, at = max_deviation(T, X, args.tmax, (rt, rx))
     print(f"max |X - X_ref| for T <= {args.tmax}: {dev:.4f} (at T = {at:.3f})")

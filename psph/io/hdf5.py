@@ -121,8 +121,7 @@ class ResultWriter:
         including those a resumed run has not yet recorded into: a
         checkpoint written before a restarted run's first record must still
         keep the records of the earlier segments."""
-        return {f"{g}/{n}": int(self.file[g][n].shape[0])
-                for g in self.file if g != "frames" for n in self.file[g]}
+        return {key: int(self.file[key].shape[0]) for key in series_datasets(self.file)}
 
     # ---------------------------------------------------------- frames
     def write_frame(self, index: int, time: float, step: int, n_total: int,
@@ -169,6 +168,12 @@ class ResultWriter:
             self.file.close()
 
 
+def series_datasets(f: h5py.File) -> list[str]:
+    """The time series datasets of a result file, as "group/name": every
+    dataset of every group but /frames."""
+    return [f"{g}/{n}" for g in f if g != "frames" for n in f[g]]
+
+
 def _truncate(f: h5py.File, n_frames: int, series_lengths: Mapping[str, int]) -> None:
     """Drop frames from index n_frames on and shorten the series to
     ``series_lengths`` (collective).  Everything is checked before anything
@@ -177,7 +182,7 @@ def _truncate(f: h5py.File, n_frames: int, series_lengths: Mapping[str, int]) ->
     if len(names) < n_frames or names[:n_frames] != [f"{i:06d}" for i in range(n_frames)]:
         raise OutputError(f"cannot restart: {f.filename} holds {len(names)} frames, "
                           f"the checkpoint expects frames 0..{n_frames - 1}")
-    in_file = {f"{g}/{n}" for g in f if g != "frames" for n in f[g]}
+    in_file = set(series_datasets(f))
     unlisted = sorted(in_file - set(series_lengths))
     if unlisted:  # every series starts at step 0: the checkpoint must know each one's length
         raise OutputError(f"cannot restart: the checkpoint does not give the length of /{unlisted[0]} "
