@@ -86,6 +86,13 @@ def read_tx_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         fail(f"{p}: {exc}")
     if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] != 2:
         fail(f"{p}: expected rows of two numbers T,X below the header")
+    if not np.isfinite(arr).all():  # float() takes nan and inf
+        row = int(np.argmax(~np.isfinite(arr).all(axis=1)))
+        fail(f"{p}: row {row + 1} below the header ({rows[row + 1]}) is not two finite numbers")
+    if arr.shape[0] > 1 and not (np.diff(arr[:, 0]) > 0).all():  # np.interp needs rising T
+        row = int(np.argmax(np.diff(arr[:, 0]) <= 0)) + 1
+        fail(f"{p}: T must increase from row to row; row {row + 1} below the header "
+             f"({rows[row + 1]}) does not")
     return arr[:, 0], arr[:, 1]
 
 

@@ -23,7 +23,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, frames, read_config, series, study_arguments  # noqa: E402
+from common import checked_result, fail, frames, read_config, series, study_arguments  # noqa: E402
 from dam_break import max_deviation, surge_front  # noqa: E402
 
 PROBE_Y_OVER_A = 0.2  # probe height on the right wall, in units of a
@@ -52,6 +52,9 @@ def hydro_metrics(path: Path) -> dict:
             continue
         fl = fr["kind"] == 0
         errs.append((fr["p"][fl] - rho0 * g * (H - fr["x"][fl, 1])) / (rho0 * g * H))
+    if not errs:  # e.g. a run stopped early and not continued
+        fail(f"{path}: no frame in the last second before run.end_time = {t_end:g} s; "
+             f"the run ends at t = {series(path, 'diagnostics')['time'][-1]:.6g} s")
     e = np.concatenate(errs)
     d = series(path, "diagnostics")
     return {"rms": float(np.sqrt(np.mean(e**2))), "max": float(np.max(np.abs(e))),

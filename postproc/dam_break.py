@@ -78,15 +78,24 @@ def _points_up_to(rt: np.ndarray, tmax: float) -> np.ndarray:
     return keep
 
 
+def check_covers(T: np.ndarray, tmax: float, ref: tuple[np.ndarray, np.ndarray],
+                 label: str = "the run") -> np.ndarray:
+    """The mask of the reference points with T <= tmax; a run that ends
+    before the last of them is bad input (call it before any output)."""
+    rt = ref[0]
+    keep = _points_up_to(rt, tmax)
+    if T.max() < rt[keep].max():
+        fail(f"{label} ends at T = {T.max():.3f}, before T = {rt[keep].max():.3f} "
+             f"(the last reference point with T <= {tmax:g})")
+    return keep
+
+
 def max_deviation(T: np.ndarray, X: np.ndarray, tmax: float = 2.7,
                   ref: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float, float]:
     """Largest |X_sim - X_ref| over the reference points with T <= tmax,
     the simulation interpolated linearly in T.  Returns (deviation, at T)."""
     rt, rx = ref if ref is not None else reference()
-    keep = _points_up_to(rt, tmax)
-    if T.max() < rt[keep].max():
-        fail(f"the run ends at T = {T.max():.3f}, before T = {rt[keep].max():.3f} "
-             f"(the last reference point with T <= {tmax:g})")
+    keep = check_covers(T, tmax, (rt, rx))
     dev = np.abs(np.interp(rt[keep], T, X) - rx[keep])
     k = int(np.argmax(dev))
     return float(dev[k]), float(rt[keep][k])
@@ -134,6 +143,7 @@ def main() -> None:
     res = checked_result(args.result, ("dam_break",))
     rt, rx = reference(args.reference)
     T, X = surge_front(res)
+    check_covers(T, args.tmax, (rt, rx))  # before the CSV: a refused run writes nothing
     csv = Path(args.csv) if args.csv else res.with_name("surge_front.csv")
     with writing(csv):
         np.savetxt(csv, np.stack([T, X], axis=1), delimiter=",", header="T,X", comments="")

@@ -22,7 +22,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import checked_result, checked_time, fail, read_tx_csv, savefig  # noqa: E402
-from dam_break import best_time_shift, max_deviation, reference, surge_front  # noqa: E402
+from dam_break import (best_time_shift, check_covers, max_deviation, reference,  # noqa: E402
+                       surge_front)
 
 SPEED_WINDOW = (1.537, 2.719)  # reference points between which the front speed is taken
 
@@ -56,7 +57,9 @@ def main() -> None:
         label, sep, path = spec.partition("=")
         if not sep:
             fail(f"{spec}: expected LABEL=PATH")
-        fronts.append((label, *read_front(path)))
+        T, X = read_front(path)
+        check_covers(T, args.tmax, ref, label=f"{label} ({path})")
+        fronts.append((label, T, X))
     print("| run | max deviation, T <= %g | at T | dX/dT, T = %.3f-%.3f | after the best delay |"
           % (args.tmax, *SPEED_WINDOW))
     print("|---|---|---|---|---|")

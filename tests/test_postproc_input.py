@@ -57,6 +57,10 @@ def test_a_bad_result_file_is_one_line_exit_2(tmp_path, capsys, make, words):
     ("T,X\n", ["rows of two numbers"]),
     ("T,X\n1,a\n", ["'a'"]),
     ("T,X\n1,2,3\n", ["rows of two numbers"]),
+    ("T,X\n0,1\n1,nan\n", ["row 2 below the header (1,nan) is not two finite numbers"]),
+    ("T,X\n0,1\ninf,2\n", ["row 2 below the header (inf,2) is not two finite numbers"]),
+    ("T,X\n0,1\n2,2\n1,3\n", ["T must increase", "row 3 below the header (1,3)"]),
+    ("T,X\n0,1\n0,2\n", ["T must increase", "row 2 below the header (0,2)"]),
 ])
 def test_a_malformed_front_csv_is_one_line_exit_2(tmp_path, capsys, text, words):
     path = tmp_path / "front.csv"
@@ -100,13 +104,44 @@ def test_dam_break_script_bad_options_are_one_line_exit_2(tmp_path):
     res = run_psph(["dam_break", "--max-steps", "3", "--quiet", "--out", str(tmp_path)], timeout=300)
     assert res.returncode == 0, res.stderr[-3000:]
     script = [sys.executable, str(ROOT / "postproc" / "dam_break.py"), str(tmp_path / "result.h5")]
-    for args, words in [(["--csv", str(tmp_path / "no" / "x.csv")], "x.csv: cannot write"),
+    for args, words in [([], "the run ends at T = 0.003, before T = 2.323"),
+                        (["--csv", str(tmp_path / "no" / "x.csv"), "--tmax", "0"], "x.csv: cannot write"),
                         (["--png", str(tmp_path / "no" / "x.png"), "--tmax", "0"], "x.png: cannot write"),
-                        ([], "the run ends at T = 0.003, before T = 2.323"),
                         (["--tmax", "nan"], "--tmax = nan: expected a finite number >= 0")]:
         p = subprocess.run([*script, *args], capture_output=True, text=True, timeout=120)
         assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
         assert len(p.stderr.strip().splitlines()) == 1 and words in p.stderr, p.stderr
+        if not args:  # the too-short run is refused before any output
+            assert p.stdout == "" and not (tmp_path / "surge_front.csv").exists()
+    # front_comparison: refused before its table's first line
+    p = subprocess.run([sys.executable, str(ROOT / "postproc" / "front_comparison.py"),
+                        f"short={tmp_path / 'result.h5'}", "--png", str(tmp_path / "f.png")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stdout == "" and not (tmp_path / "f.png").exists()
+    assert p.stderr.strip().endswith("short ({}) ends at T = 0.003, before T = 2.323 (the last reference "
+                                     "point with T <= 2.7)".format(tmp_path / "result.h5")), p.stderr
+
+
+def test_compare_density_refuses_a_hydrostatic_run_without_its_last_second(tmp_path):
+    """The hydrostatic errors are taken over the frames of the run's last
+    second: a run stopped early (here one frame at t = 0 of a 4 s run) is
+    one line and exit 2, the document left alone."""
+    run = tmp_path / "study" / "hydro_short"
+    run.mkdir(parents=True)
+    path = result_like(run / "result.h5", case="hydrostatic")
+    with h5py.File(path, "r+") as f:
+        f.attrs["config"] = ('case = "hydrostatic"\n[fluid]\nrho0 = 1000.0\ngravity = 9.81\n'
+                             '[tank]\nwater_depth = 1.0\n[run]\nend_time = 4.0\n')
+        g = f["frames"].create_group("000000")
+        g.attrs["time"], g.attrs["step"] = 0.0, 0
+        g["kind"], g["x"], g["p"] = [0], [[0.5, 0.5]], [4905.0]
+        f.create_group("diagnostics")["time"] = [0.0]
+    doc = tmp_path / "doc.md"
+    p = subprocess.run([sys.executable, str(ROOT / "postproc" / "compare_density.py"), str(tmp_path / "study"),
+                        "--doc", str(doc)], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and not doc.exists() and "Traceback" not in p.stderr, p.stderr
+    assert p.stderr.strip() == (f"compare_density.py: error: {path}: no frame in the last second before "
+                                f"run.end_time = 4 s; the run ends at t = 0 s")
 
 
 @pytest.mark.parametrize("script, case", [("dam_break", "hydrostatic"), ("hydrostatic", "floating_body"),
