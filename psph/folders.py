@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import fcntl
 import os
+import re
 import shutil
 import socket
 import sys
@@ -43,6 +44,29 @@ def remove_earlier_blowup_dump(out_dir: Path) -> None:
     if dump.exists():
         dump.unlink()
         sys.stderr.write(f"psph: warning: removed {dump}, the blow-up dump of an earlier run\n")
+
+
+# Open MPI's OMPIO takes a lock file NAME-<jobid>-<pid>.lock beside every
+# file it opens (its "lockedfile" shared-file-pointer component; see
+# psph.parallel.environment) and removes it on close: a killed or aborted
+# run leaves it behind.
+MPI_IO_LOCK = re.compile(r".+\.h5-\d+-\d+\.lock")
+
+
+def remove_stale_mpi_io_locks(out_dir: Path) -> int:
+    """Remove the MPI-IO lock files that a killed or aborted run left beside
+    its HDF5 files in ``out_dir`` and ``out_dir/checkpoints``; returns how
+    many.  Only while this run holds the folder's lock
+    (:func:`lock_output_folder`), so no other job's are open.  (Call on one rank.)"""
+    removed = 0
+    for folder in (out_dir, out_dir / "checkpoints"):
+        if not folder.is_dir():
+            continue
+        for path in folder.iterdir():
+            if MPI_IO_LOCK.fullmatch(path.name) and path.is_file():
+                path.unlink(missing_ok=True)
+                removed += 1
+    return removed
 
 
 def make_output_folder(out_dir: Path) -> None:
@@ -105,11 +129,13 @@ def lock_output_folder(out_dir: Path) -> IO[str] | None:
 def prepare_output(out_dir: Path, fresh: bool) -> IO[str] | None:
     """The output folder made ready: created and writable, locked for this
     run (:func:`lock_output_folder`; the caller closes the returned file at
-    the end), and for a fresh run free of an earlier run's checkpoints and
-    blow-up dump."""
+    the end), free of MPI-IO lock files a killed run left, and for a fresh
+    run free of an earlier run's checkpoints and blow-up dump."""
     make_output_folder(out_dir)
     lock = lock_output_folder(out_dir)
     try:
+        if lock is not None:  # without the folder lock another job's may be live
+            remove_stale_mpi_io_locks(out_dir)
         if fresh:
             refuse_earlier_checkpoints(out_dir)
             remove_earlier_blowup_dump(out_dir)

@@ -20,8 +20,9 @@ from psph import restart as restart_io
 from psph.errors import (BlowUpError, ConfigError, MigrationError, PsphError, StopRequested,
                          restart_input)
 from psph.folders import check_restart, copy_result, prepare_output
+from psph.io.checkpoint import list_checkpoints
 from psph.io.hdf5 import ResultWriter, first_segment
-from psph.io.xdmf import write_xdmf
+from psph.io.xdmf import remove_xdmf, write_xdmf
 from psph.memory import check_memory, keep_freed_heap
 from psph.parallel.comm import Comm
 from psph.parallel.domain import StripDomain
@@ -174,6 +175,7 @@ def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path
         attrs = segment_attrs(cfg, comm)
         writer = comm.agree(lambda: open_for_restart(restart, result, comm, schedule,
                                                      state.step, attrs))
+    comm.agree(lambda: remove_xdmf(result) if comm.rank == 0 else None)  # written anew at the end
     initial_cuts = tuple(int(c) for c in dom.cuts)
     loop = TimeLoop(cfg, comm, dom, prm, writer, n_total, out_dir, schedule)
     try:
@@ -309,7 +311,7 @@ class TimeLoop:
         """End-of-run output.  The checkpoint comes before the end-of-run frame
         and record, which are off the schedule: a restart continues without them."""
         out = self.cfg.output
-        if stopped or out.checkpoint_every or out.checkpoint_seconds:
+        if stopped or out.checkpoint_every or out.checkpoint_seconds or self.has_checkpoints():
             self.checkpoint(state)
         if self.schedule.last_frame_step != state.step:
             self.write_frame(state, self.schedule.frame + 1)
@@ -317,6 +319,15 @@ class TimeLoop:
         if state.step % out.diagnostics_every != 0:
             self.record(state)
         progress(state, force=True)
+
+    def has_checkpoints(self) -> bool:
+        """Whether the folder holds checkpoints (all of them this run's:
+        prepare_output and check_restart refuse others).  A run without
+        checkpointing that was stopped and continued holds its stop's: the
+        end checkpoint keeps the newest one the run's end, not a state
+        whose restart in place would cut the finished result back."""
+        found = bool(list_checkpoints(self.out_dir / "checkpoints")) if self.comm.rank == 0 else None
+        return self.comm.bcast(found)
 
     def step(self, state: RunState, end_time: float, eps: float) -> None:
         """One step, clipped to land on the next frame time or the end.  An

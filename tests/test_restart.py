@@ -227,11 +227,12 @@ def test_a_refused_restart_leaves_the_result_files_as_they_were(tmp_path):
         assert len(f["frames"]) == 2  # frame 0 and the end frame, which the checkpoint does not hold
         f["diagnostics/dt"].resize(0, axis=0)
     before = result.read_bytes()
+    sidecar = result.with_suffix(".xmf").read_bytes()  # a restart that runs removes it until its end
     for out in ([], ["--out", str(tmp_path / "elsewhere")]):
         res = restart_error(["--restart", "CKPT", "--max-steps", "20", *out], tmp_path)
         assert res.returncode == 2 and "/diagnostics/dt records" in res.stderr, res.stderr
         assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
-        assert result.read_bytes() == before
+        assert result.read_bytes() == before and result.with_suffix(".xmf").read_bytes() == sidecar
     assert not (tmp_path / "elsewhere" / "result.h5").exists()
 
 

@@ -45,3 +45,33 @@ def write_xdmf(h5_path: str | Path, xmf_path: str | Path | None = None) -> Path:
     tmp.write_text(text)
     tmp.replace(xmf_path)
     return xmf_path
+
+
+def remove_xdmf(h5_path: str | Path) -> None:
+    """Remove the sidecar of a result file that a run is about to rewrite
+    (a fresh run, or a restart cutting it back): until the run writes it
+    anew at its end, an old one would index frames the file no longer holds,
+    and ParaView's readers fail on those (VTK's XDMF reader crashed)."""
+    Path(h5_path).with_suffix(".xmf").unlink(missing_ok=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m psph.io.xdmf RESULT.h5``: (re)write the sidecar of a
+    result file, e.g. of a run that was killed before its end."""
+    import argparse
+    import sys
+
+    ap = argparse.ArgumentParser(prog="python -m psph.io.xdmf", description=main.__doc__)
+    ap.add_argument("result", type=Path)
+    args = ap.parse_args(argv)
+    try:
+        print(f"wrote {write_xdmf(args.result)}")
+    except (OSError, KeyError) as exc:  # not a readable result file, or no /frames
+        print(f"psph.io.xdmf: error: {args.result}: cannot index its frames "
+              f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
