@@ -20,17 +20,36 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import checked_result, read_config, savefig, series  # noqa: E402
 
 
+def settled_waterline(cfg: dict) -> float:
+    """The still-water level once the body floats, from a result file's
+    config.  The case fills the water block [0, water_width] x [0,
+    water_depth] less the body's start outline; at rest the water and the
+    area the floating body displaces, M/rho0 (Archimedes), lie below the
+    level across the whole tank width W:
+        level = (water_width water_depth - A_start + M/rho0) / W,
+    A_start = the body's start outline inside the water block.  The seed's
+    case starts at its floating draft (A_start = M/rho0, and the block fills
+    the tank), so its level is water_depth; a body that starts higher or
+    lower (e.g. dropped) moves the level."""
+    b, t = cfg["body"], cfg["tank"]
+    x0, x1 = b["x_centre"] - b["width"] / 2, b["x_centre"] + b["width"] / 2
+    y0, y1 = b["y_centre"] - b["height"] / 2, b["y_centre"] + b["height"] / 2
+    inside = max(0.0, min(x1, t["water_width"]) - x0) * max(0.0, min(y1, t["water_depth"]) - y0)
+    return (t["water_width"] * t["water_depth"] - inside + b["mass"] / cfg["fluid"]["rho0"]) / t["width"]
+
+
 def exact_equilibrium(cfg: dict):
-    """The exact equilibrium for the body of a result file's config."""
+    """The exact equilibrium for the body of a result file's config, at the
+    level the water settles to (:func:`settled_waterline`)."""
     from psph.exact import floating_equilibrium
 
-    b, t = cfg["body"], cfg["tank"]
+    b = cfg["body"]
     x0, x1 = b["x_centre"] - b["width"] / 2, b["x_centre"] + b["width"] / 2
     y0, y1 = b["y_centre"] - b["height"] / 2, b["y_centre"] + b["height"] / 2
     polygon = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
     cg = np.array([b["x_centre"] + b["cg_offset"], b["y_centre"]])
     return floating_equilibrium(polygon, b["mass"], cg, rho0=cfg["fluid"]["rho0"],
-                                theta0=0.0, waterline=t["water_depth"])
+                                theta0=0.0, waterline=settled_waterline(cfg))
 
 
 def final_errors(path: str | Path, last: float = 1.0, at: float | None = None) -> dict:

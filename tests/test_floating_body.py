@@ -82,3 +82,27 @@ def test_seed_case_reaches_the_exact_equilibrium(tmp_path):
     assert abs(e["exact_theta_deg"] + 22.807) < 0.001  # heels towards the CG side
     assert abs(e["theta_err_deg"]) < 1.0
     assert abs(e["yg_err"]) < 0.005
+
+
+@pytest.mark.parametrize("body", [{}, {"mass": 200.0}, {"y_centre": 1.3}, {"mass": 100.0, "y_centre": 0.9}])
+def test_the_reference_waterline_holds_the_water_the_case_builds(body):
+    """postproc's exact equilibrium is taken at the level the water settles
+    to.  That level times the tank width must hold the fluid the case
+    builds (N particles of volume dx^2 each at the start) plus the area the
+    floating body displaces, M/rho0.  A body that does not start at its
+    draft (heavier, or dropped from above the water) moves the level; the
+    reference once took water_depth for it, a CG-height error of 0.012 L
+    for mass 200."""
+    import tomllib
+
+    from floating_body import settled_waterline  # postproc/floating_body.py
+    from psph import cases
+    from psph.config_text import to_toml
+
+    cfg = case_config("floating_body", numerics={"dx": 0.05}, body=body)
+    kind = cases.get("floating_body").build(cfg).particles.kind
+    level = settled_waterline(tomllib.loads(to_toml(cfg)))  # as postproc reads it from a result
+    held = np.count_nonzero(kind == 0) * cfg.numerics.dx ** 2 + cfg.body.mass / cfg.fluid.rho0
+    assert level * cfg.tank.width == pytest.approx(held, rel=1e-12)
+    if not body:  # the seed's case starts at its floating draft
+        assert level == pytest.approx(cfg.tank.water_depth, abs=1e-15)
