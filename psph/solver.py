@@ -23,7 +23,7 @@ from psph.physics.boundary import copy_boundary_values, extrapolate_boundary
 from psph.physics.density import REINITIALISING, paei_density, shepard_density
 from psph.physics.fluid import (BODY, FLUID, PRESSURE_FORMS, WALL_NOSLIP, WALL_RIGID,
                                WALL_VELOCITIES, eos_pressure, fluid_rates)
-from psph.physics.guard import CAUSES, DENSITY_HIGH, DENSITY_LOW, first_unphysical
+from psph.physics.guard import BODY_AT_WALL, CAUSES, DENSITY_HIGH, DENSITY_LOW, first_unphysical
 from psph.physics.integrate import half_kick, kick_drift, max_speed2, predict, time_step
 from psph.physics.kernels import KERNEL_IDS
 
@@ -57,6 +57,10 @@ class SolverParams:
     rho_band: tuple[float, float] = (0.0, math.inf)
     dt_floor: float = 0.0
     box: tuple[float, float, float, float] = (-math.inf, math.inf, -math.inf, math.inf)
+    # the tank walls' inner faces (x left, x right, y bottom) [m] and half a spacing:
+    # a free body's particle nearer a face than that has reached the wall
+    walls: tuple[float, float, float] = (-math.inf, math.inf, -math.inf)
+    half_dx: float = 0.0
 
     @classmethod
     def from_config(cls, cfg: Config, bodies: tuple[RigidBody, ...] = (),
@@ -75,7 +79,8 @@ class SolverParams:
                    delta=cfg.density.delta if cfg.density.correction == "delta" else 0.0,
                    bodies=bodies, rho_band=(g.density_min * f.rho0, g.density_max * f.rho0),
                    dt_floor=g.dt_min_fraction * cfg.numerics.cfl * cfg.h / c0,
-                   box=box if box is not None else cls.box)
+                   box=box if box is not None else cls.box,
+                   walls=(0.0, cfg.tank.width, 0.0), half_dx=0.5 * cfg.numerics.dx)
 
 
 @dataclass
@@ -223,13 +228,15 @@ def check_state(dom: StripDomain, owned: Particles, prm: SolverParams) -> None:
     holds an unsound particle, every rank raises the same BlowUpError naming
     the cause, the particle's gid and its position (the lowest failing rank's)."""
     o = owned
+    free = np.array([not rigid.fixed for rigid in prm.bodies] or [False])
     i, cause = first_unphysical(o.x, o.y, o.vx, o.vy, o.rho, o.ax, o.ay, o.drho, o.kind,
-                                *prm.box, *prm.rho_band)
+                                *prm.box, *prm.rho_band, o.body, free, *prm.walls, prm.half_dx)
     problem = None
     if i >= 0:
         band = (f" (guard band {prm.rho_band[0]:.6g} to {prm.rho_band[1]:.6g})"
                 if cause in (DENSITY_LOW, DENSITY_HIGH) else "")
-        problem = (f"{CAUSES[cause]}: particle gid {o.gid[i]} (kind {o.kind[i]}) at "
+        which = f"body {o.body[i]}" if cause == BODY_AT_WALL else f"kind {o.kind[i]}"
+        problem = (f"{CAUSES[cause]}: particle gid {o.gid[i]} ({which}) at "
                    f"x = {o.x[i]:.6g}, y = {o.y[i]:.6g} m, v = ({o.vx[i]:.4g}, {o.vy[i]:.4g}) m/s, "
                    f"rho = {o.rho[i]:.6g} kg/m3{band}")
     dom.raise_everywhere(("BlowUpError", problem) if problem else None)

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, mpi_env, run_psph, stderr_of
-from psph.physics.guard import (DENSITY_HIGH, DENSITY_LOW, NOT_FINITE, OUTSIDE_BOX, SOUND,
-                                first_unphysical)
+from psph.physics.guard import (BODY_AT_WALL, DENSITY_HIGH, DENSITY_LOW, NOT_FINITE, OUTSIDE_BOX,
+                                SOUND, first_unphysical)
 
 STEP = 20
 CAUSES = {"nan": "a non-finite (NaN or inf) field",
@@ -99,17 +99,22 @@ def test_a_body_whose_state_overflows_is_a_blowup_on_both_ranks(tmp_path):
         assert dump.attrs["failed_step"] == 1
 
 
-def guard(**changes):
+def guard(fixed=False, **changes):
+    """Particles 0, 1, 3 fluid, 2 a wall's, 4 body 0's (fixed or free); the
+    domain box [0, 1)^2, the tank's inner faces x = 0.05, x = 0.95, y = 0.05
+    and half a spacing 0.01."""
     n = 5
     f = {k: np.zeros(n) for k in ("x", "y", "vx", "vy", "ax", "ay", "drho")}
     f["x"] = f["y"] = np.linspace(0.1, 0.5, n)
     f["rho"] = np.full(n, 1000.0)
-    f["kind"] = np.array([0, 0, 1, 0, 0], np.int8)
+    f["kind"] = np.array([0, 0, 1, 0, 2], np.int8)
+    f["body"] = np.array([-1, -1, -1, -1, 0], np.int8)
     for key, (i, value) in changes.items():
         f[key] = f[key].copy()
         f[key][i] = value
     return first_unphysical(f["x"], f["y"], f["vx"], f["vy"], f["rho"], f["ax"], f["ay"],
-                            f["drho"], f["kind"], 0.0, 1.0, 0.0, 1.0, 700.0, 1300.0)
+                            f["drho"], f["kind"], 0.0, 1.0, 0.0, 1.0, 700.0, 1300.0,
+                            f["body"], np.array([not fixed]), 0.05, 0.95, 0.05, 0.01)
 
 
 @pytest.mark.parametrize("changes, expected", [
@@ -121,6 +126,32 @@ def guard(**changes):
     ({"rho": (3, 699.9)}, (3, DENSITY_LOW)),
     ({"rho": (1, 1300.1)}, (1, DENSITY_HIGH)),
     ({"rho": (2, 5000.0)}, (-1, SOUND)),        # a wall particle's density is not the fluid's
+    ({"x": (4, 0.0599)}, (4, BODY_AT_WALL)),    # within half a spacing of the left face
+    ({"x": (4, 0.0601)}, (-1, SOUND)),          # clear of it
+    ({"x": (4, 0.9401)}, (4, BODY_AT_WALL)),    # the right face
+    ({"y": (4, 0.0599)}, (4, BODY_AT_WALL)),    # the bottom
+    ({"y": (4, 0.99)}, (-1, SOUND)),            # no lid: above the water is free
+    ({"x": (0, 0.0599)}, (-1, SOUND)),          # a fluid particle may lie there
 ])
 def test_guard_kernel_names_the_first_unsound_particle(changes, expected):
     assert tuple(guard(**changes)) == expected
+
+
+def test_a_fixed_body_may_touch_the_walls():
+    """The dam break's gate slides along the bottom: a fixed body moves as prescribed."""
+    assert tuple(guard(fixed=True, y=(4, 0.0599))) == (-1, SOUND)
+
+
+def test_a_floating_body_that_reaches_a_wall_is_a_blowup(tmp_path):
+    """Body and wall particles do not interact (only the fluid between them
+    does), so a body heeling against the left wall used to pass into it
+    until a particle left the domain (t = 1.2 s).  It now stops when its
+    surface reaches the wall, exit 3, with the last good state written."""
+    res = run_psph(["floating_body", "--dx", "0.05", "--end-time", "1.5", "--set", "body.x_centre=0.45",
+                    "--set", "body.cg_offset=-0.15", "--quiet", "--out", str(tmp_path)], timeout=300)
+    assert res.returncode == 3, res.stderr[-3000:]
+    err = res.stderr
+    assert err.count("a floating body reached a tank wall (psph has no body-wall contact): "
+                     "particle gid") == 1 and "(body 0) at x = 0.02" in err, err
+    with h5py.File(tmp_path / "blowup.h5", "r") as dump:
+        assert dump.attrs["time"] < 0.5

@@ -54,7 +54,8 @@ def compile_kernels() -> None:
     kick_drift(x, y, z, z, f, z, z, z, kind, 0.1)
     predict(z, z, f, z, z, z, kind, 0.1)
     max_speed2(z, z, kind)
-    first_unphysical(x, y, z, z, f, z, z, z, kind, 0.0, 1.0, 0.0, 1.0, 0.5, 2.0)
+    first_unphysical(x, y, z, z, f, z, z, z, kind, 0.0, 1.0, 0.0, 1.0, 0.5, 2.0,
+                     np.full(n, -1, np.int8), np.zeros(1, np.bool_), 0.0, 1.0, 0.0, 0.05)
     column_partials(np.stack([x, y], axis=1))
     body_particle_forces(x, y, z, z, f, p, f, kind, cell, cs, 1, 1, 0, n,
                          0.1, 0, 1.0, 0.01, 1e-6, 0, 1, z, z, z.copy(), z.copy())
