@@ -51,7 +51,7 @@ def time_steps(cfg: Config, steps: int) -> tuple[int, int, float]:
     from psph.solver import advance, initialise
 
     setup, dom, prm = set_up(cfg, Comm())
-    state = initialise(dom, dom.distribute(setup.particles), prm)
+    state = initialise(dom, setup.particles, prm)
     advance(state, dom, prm, state.dt)
     t0 = time.perf_counter()
     for _ in range(steps):

@@ -162,7 +162,7 @@ def _run_case(cfg: Config, comm: Comm, out_dir: Path, quiet: bool, restart: Path
     compile_s = warm_up(comm)
     result = out_dir / "result.h5"
     if restart is None:
-        state = initialise(dom, dom.distribute(setup.particles), prm,
+        state = initialise(dom, setup.particles, prm,
                            [state for _, state in setup.bodies])
         schedule = Schedule(run_id=comm.bcast(uuid.uuid4().hex if comm.rank == 0 else None))
         attrs = dict(segment_attrs(cfg, comm), case=cfg.case, run_id=schedule.run_id,

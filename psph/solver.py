@@ -255,12 +255,24 @@ def hold_bodies_at_rest(prm: SolverParams, bodies: list[BodyState]) -> None:
             state.fx, state.fy, state.torque = 0.0, -rigid.mass * prm.gy, 0.0
 
 
-def initialise(dom: StripDomain, owned: Particles, prm: SolverParams,
+def initialise(dom: StripDomain, everything: Particles, prm: SolverParams,
                bodies: list[BodyState] | None = None) -> RunState:
-    """Rates (and body loads) at t = 0, the only extra force evaluation, and the first dt."""
+    """The run's start from the case's particles (all of them, on every
+    rank): the bodies placed at their start, the particles distributed to
+    their strips, and the rates (and body loads) at t = 0, the only extra
+    force evaluation, and the first dt.
+
+    The bodies are placed before the distribution: x_G + R(0) xi need not
+    equal the builder's position to the last bit (x_G + (x - x_G) != x in
+    floating point), and a particle it moves across a lattice column (seen:
+    0.11999999999999997 -> 0.12) must be sorted, and owned, by where it is.
+    Placed after, the first view used the distribution's cells: on 4 ranks
+    a rank sent such particles as ghosts of the wrong column, and the run
+    differed from the 1-rank one from t = 0."""
     bodies = list(bodies or [])
     hold_bodies_at_rest(prm, bodies)
-    move_bodies(owned, prm, bodies, 0.0)
+    move_bodies(everything, prm, bodies, 0.0)
+    owned = dom.distribute(everything)
     amax = compute_rates(dom, owned, 0.0, prm, bodies)
     return RunState(owned=owned, dt=next_dt(dom, owned, amax, prm), bodies=bodies)
 

@@ -122,3 +122,41 @@ def test_gated_dam_break_is_rank_independent(tmp_path_factory):
     assert_identical(paths[1], paths[2])
     ref, _, _ = datasets(paths[1])
     assert "body/force" in ref and np.all(ref["body/force"][:, 0] != 0)
+
+
+# The body 0.8 m wide at x = 0.4625 in a tank 1.2 m wide, dx = 0.025: its
+# start positions x_G + R(0) xi move 16 of its particles from the builder's
+# x (round-off below a lattice line) into the column left of it, which on 4
+# ranks is the previous strip's.
+BODY_AT_A_COLUMN_EDGE = {"numerics": {"dx": 0.025}, "body": {"x_centre": 0.4625},
+                         "tank": {"width": 1.2, "water_width": 1.2}}
+
+
+def test_a_body_placed_into_the_next_column_is_sorted_by_where_it_starts():
+    """The first view must use the cells of the particles' start positions.
+    The bodies were placed after the distribution had sorted the particles
+    and recorded their cells, so the t = 0 force pass used stale cells."""
+    from physics_runs import case_config
+    from psph.parallel.comm import Comm
+    from psph.runner import set_up
+    from psph.solver import initialise
+
+    cfg = case_config("floating_body", **BODY_AT_A_COLUMN_EDGE)
+    setup, dom, prm = set_up(cfg, Comm())
+    built = dom.local_cells(setup.particles.x, setup.particles.y)
+    state = initialise(dom, setup.particles, prm, [state for _, state in setup.bodies])
+    o = state.owned
+    assert np.array_equal(dom.owned_cells(o), dom.local_cells(o.x, o.y))
+    moved = built[o.gid] != dom.local_cells(o.x, o.y)  # one rank: owned rows are all gids
+    assert moved.sum() == 16 and np.all(o.kind[moved] == 2)  # the case in point
+
+
+def test_a_body_placed_across_a_cut_is_rank_independent(tmp_path):
+    """The same body on 4 ranks, where the column it moves into is another
+    strip's: it once differed from 1 rank from t = 0 (found with x
+    = 0.42 in a tank 1 m wide at dx = 0.04: at step 10 the body force was
+    (-132.912, 1449.471) N/m against (-132.648, 1468.812))."""
+    extra = [f"--set={section}.{key}={value}" for section, keys in BODY_AT_A_COLUMN_EDGE.items()
+             for key, value in keys.items()]
+    paths = run_ranks(tmp_path, "paei", (1, 4), "floating_body", 0.02, extra)
+    assert_identical(paths[1], paths[4])
