@@ -178,6 +178,13 @@ def main(argv: list[str] | None = None, *, exiting: bool = False) -> int:
             from psph.parallel.comm import stop_on_closed_stdout
 
             stop_on_closed_stdout(comm)
+        except KeyboardInterrupt:
+            # a second Ctrl-C (the first asks for a stop) that reached this rank
+            # alone: the others would wait in the next collective for ever
+            if comm.size > 1:
+                sys.stderr.write(f"psph: interrupted on rank {comm.rank}\n")
+                comm.abort(130)
+            raise
         if exiting:  # every rank gets here (errors above are collective)
             comm.finalize()
         return code

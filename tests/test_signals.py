@@ -203,3 +203,43 @@ def test_a_stop_asked_for_in_the_last_step_finishes_the_run(tmp_path, max_steps,
         run_case(cfg, Comm(), tmp_path, quiet=True, stop=_AlreadyRequested())
     with h5py.File(tmp_path / "result.h5", "r") as f:
         assert f["diagnostics/step"][-1] == 1
+
+
+INTERRUPT_ON_RANK_1 = r"""
+import sys
+from mpi4py import MPI
+import psph.solver as solver
+from psph.__main__ import console_main
+
+real_check = solver.check_state
+
+
+def check_state(dom, owned, prm, calls=[0]):
+    calls[0] += 1
+    if MPI.COMM_WORLD.Get_rank() == 1 and calls[0] == 5:
+        raise KeyboardInterrupt  # as a second Ctrl-C that reached rank 1 alone
+    return real_check(dom, owned, prm)
+
+
+solver.check_state = check_state
+sys.argv = ["psph", *sys.argv[1:]]
+sys.exit(console_main())
+"""
+
+
+def test_an_interrupt_on_one_rank_ends_the_whole_job(tmp_path):
+    """The first Ctrl-C asks for a stop; a second one interrupts.  When it
+    reached one rank only, that rank left for MPI_Finalize while the other
+    waited in the next collective: a hang (3 of 5 tries with two SIGINTs
+    0.3 s apart to one rank).  Now the interrupted rank aborts the job:
+    exit 130, said once.  (The interrupt is injected at step 5 of rank 1,
+    as real signal timing would make the test a race.)"""
+    cmd = ["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-c", INTERRUPT_ON_RANK_1,
+           "hydrostatic", "--max-steps", "50", "--quiet", "--out", str(tmp_path)]
+    try:
+        res = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=mpi_env(),
+                             cwd=str(tmp_path))
+    except subprocess.TimeoutExpired as exc:
+        pytest.fail(f"the job hung: still running after {exc.timeout} s")
+    assert res.returncode == 130, res.stderr[-3000:]
+    assert res.stderr.count("psph: interrupted on rank 1") == 1, res.stderr
