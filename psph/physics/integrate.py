@@ -10,7 +10,11 @@ With the rates (a^n, Drho^n) of the previous evaluation:
 Positions are second order (velocity Verlet); the velocity-dependent terms
 see an O(dt^2) prediction error, which enters v^{n+1} at O(dt^3), so the
 scheme stays globally second order (cf. the Verlet scheme of
-DualSPHysics, Crespo et al. 2015, and Monaghan 2005 sec. 7).
+DualSPHysics, Crespo et al. 2015, and Monaghan 2005 sec. 7).  The density
+is kicked like the velocity, so for the acoustic (pressure-velocity)
+coupling the scheme is not symplectic: on dv/dt = -w q, dq/dt = w v it
+amplifies by about 1 + (w dt)^4/4 per step, which the artificial viscosity
+and the density corrections outweigh (README, Density correction).
 Between the drift and the second kick the owned arrays hold the half-step
 values (they migrate with the particle); the predictions live only in the
 per-step neighbour view.  Only fluid particles are moved here; walls are
