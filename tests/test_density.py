@@ -211,3 +211,33 @@ def test_members_on_cell_edges_are_not_lost(boundary):
     fluid = np.nonzero(view.kind[view.o0:view.o1] == 0)[0] + view.o0
     ref = np.array([paei_reference(view, i, a, boundary) for i in fluid])
     np.testing.assert_allclose(out[fluid - view.o0], ref, rtol=1e-13, atol=0)
+
+
+def test_paei_free_surface_bias_on_the_hydrostatic_start():
+    """At the free surface the element is half filled.  On a linear field
+    the bilinear weights give the top row (half-width 1.5 dx: its members
+    lie in the rows s = 0 and s = -2/3, all above s = -1 closed, none
+    above): top nodes (3 rho_0 + rho_1)/4, bottom nodes (3 rho_0 + 5
+    rho_1)/8, centre (9 rho_0 + 7 rho_1)/16, so the top row moves by 7/16
+    of the one-row step rho_1 - rho_0: a pressure rise of 7/16 rho0 g dx.
+    Interior rows, with members on both sides, keep a linear field.  One
+    pass of the solver's correction on the default hydrostatic start."""
+    from physics_runs import case_config
+    from psph.runner import set_up
+    from psph.solver import correct_density, initialise
+
+    cfg = case_config("hydrostatic")
+    setup, dom, prm = set_up(cfg, Comm(MPI.COMM_SELF))
+    assert prm.paei_half_width == pytest.approx(1.5 * cfg.numerics.dx)  # the case in point
+    o = initialise(dom, setup.particles, prm).owned
+    before = o.rho.copy()
+    correct_density(dom, o, prm)
+    pressure = lambda rho: prm.b * ((rho / prm.rho0) ** prm.gamma - 1.0)
+    dp = pressure(o.rho) - pressure(before)
+    dx, g = cfg.numerics.dx, cfg.fluid.gravity
+    away = (o.kind == 0) & (o.x > 4 * dx) & (o.x < cfg.tank.width - 4 * dx)  # no wall in the element
+    top = away & (o.y > cfg.tank.water_depth - dx)
+    inner = away & (o.y < cfg.tank.water_depth - 3 * dx) & (o.y > 4 * dx)
+    # to first order in the density step (the Tait EOS and the masses rho dx^2 are not linear)
+    assert dp[top] == pytest.approx(7 / 16 * cfg.fluid.rho0 * g * dx, rel=1e-3)
+    assert np.abs(dp[inner]).max() < 1e-3 * cfg.fluid.rho0 * g * dx
