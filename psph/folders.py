@@ -49,8 +49,9 @@ def remove_earlier_blowup_dump(out_dir: Path) -> None:
 # Open MPI's OMPIO takes a lock file NAME-<jobid>-<pid>.lock beside every
 # file it opens (its "lockedfile" shared-file-pointer component; see
 # psph.parallel.environment) and removes it on close: a killed or aborted
-# run leaves it behind.
-MPI_IO_LOCK = re.compile(r".+\.h5-\d+-\d+\.lock")
+# run leaves it behind.  Checkpoints and the blow-up dump are written as
+# NAME.h5.tmp and renamed (psph.io.checkpoint), so theirs are NAME.h5.tmp-...
+MPI_IO_LOCK = re.compile(r".+\.h5(\.tmp)?-\d+-\d+\.lock")
 
 
 def remove_stale_mpi_io_locks(out_dir: Path) -> int:

@@ -85,7 +85,8 @@ def test_open_mpi_lock_files_of_a_killed_run_are_removed(tmp_path):
     assert len(made) == 1 and MPI_IO_LOCK.fullmatch(made[0]), made
     out = tmp_path / "out"
     (out / "checkpoints").mkdir(parents=True)
-    stale = [out / "result.h5-1939341313-8042.lock", out / "checkpoints" / "step_00000010.h5-77-12.lock"]
+    stale = [out / "result.h5-1939341313-8042.lock", out / "blowup.h5.tmp-5-6.lock",
+             out / "checkpoints" / "step_00000010.h5.tmp-638910465-19183.lock"]  # written as .tmp
     kept = [out / "result.h5.lock", out / "notes-1-2.lock", out / "checkpoints" / "x.h5-a-2.lock"]
     for p in stale + kept:
         p.write_text("")
