@@ -46,15 +46,16 @@ def hydro_metrics(path: Path) -> dict:
     cfg = read_config(path)
     rho0, g, H = cfg["fluid"]["rho0"], cfg["fluid"]["gravity"], cfg["tank"]["water_depth"]
     t_end = cfg["run"]["end_time"]
+    reached = float(series(path, "diagnostics")["time"][-1])
+    if reached < t_end - 1e-9:  # e.g. a run stopped early and not continued: its last second is not there
+        fail(f"{path}: the run ends at t = {reached:.6g} s, before run.end_time = {t_end:g} s; "
+             f"the errors are taken over its last second")
     errs = []
     for fr in frames(path, ("kind", "x", "p")):
         if fr["time"] < t_end - 1.0 - 1e-9:
             continue
         fl = fr["kind"] == 0
         errs.append((fr["p"][fl] - rho0 * g * (H - fr["x"][fl, 1])) / (rho0 * g * H))
-    if not errs:  # e.g. a run stopped early and not continued
-        fail(f"{path}: no frame in the last second before run.end_time = {t_end:g} s; "
-             f"the run ends at t = {series(path, 'diagnostics')['time'][-1]:.6g} s")
     e = np.concatenate(errs)
     d = series(path, "diagnostics")
     return {"rms": float(np.sqrt(np.mean(e**2))), "max": float(np.max(np.abs(e))),

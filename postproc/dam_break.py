@@ -80,10 +80,14 @@ def _points_up_to(rt: np.ndarray, tmax: float) -> np.ndarray:
 
 def check_covers(T: np.ndarray, tmax: float, ref: tuple[np.ndarray, np.ndarray],
                  label: str = "the run") -> np.ndarray:
-    """The mask of the reference points with T <= tmax; a run that ends
-    before the last of them is bad input (call it before any output)."""
+    """The mask of the reference points with T <= tmax; a run that starts
+    after the first of them or ends before the last is bad input (call it
+    before any output: np.interp would hold its end values)."""
     rt = ref[0]
     keep = _points_up_to(rt, tmax)
+    if T.min() > rt[keep].min():
+        fail(f"{label} starts at T = {T.min():.3f}, after T = {rt[keep].min():.3f} "
+             f"(the first reference point)")
     if T.max() < rt[keep].max():
         fail(f"{label} ends at T = {T.max():.3f}, before T = {rt[keep].max():.3f} "
              f"(the last reference point with T <= {tmax:g})")

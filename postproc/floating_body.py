@@ -17,30 +17,36 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, read_config, savefig, series  # noqa: E402
+from common import checked_result, fail, frames, read_config, savefig, series  # noqa: E402
 
 
-def settled_waterline(cfg: dict) -> float:
-    """The still-water level once the body floats, from a result file's
-    config.  The case fills the water block [0, water_width] x [0,
-    water_depth] less the body's start outline; at rest the water and the
-    area the floating body displaces, M/rho0 (Archimedes), lie below the
-    level across the whole tank width W:
-        level = (water_width water_depth - A_start + M/rho0) / W,
-    A_start = the body's start outline inside the water block.  The seed's
-    case starts at its floating draft (A_start = M/rho0, and the block fills
-    the tank), so its level is water_depth; a body that starts higher or
-    lower (e.g. dropped) moves the level."""
-    b, t = cfg["body"], cfg["tank"]
-    x0, x1 = b["x_centre"] - b["width"] / 2, b["x_centre"] + b["width"] / 2
-    y0, y1 = b["y_centre"] - b["height"] / 2, b["y_centre"] + b["height"] / 2
-    inside = max(0.0, min(x1, t["water_width"]) - x0) * max(0.0, min(y1, t["water_depth"]) - y0)
-    return (t["water_width"] * t["water_depth"] - inside + b["mass"] / cfg["fluid"]["rho0"]) / t["width"]
+def settled_waterline(cfg: dict, n_fluid: int) -> float:
+    """The still-water level once the body floats, for a result file's
+    config and its number of fluid particles.  Each fluid particle's volume
+    m/rho is dx^2 at the start (psph.cases.geometry), so the water is
+    n_fluid dx^2 (the block less the lattice cells inside the body's start
+    outline); at rest it and the area the floating body displaces, M/rho0
+    (Archimedes), lie below the level across the whole tank width W:
+        level = (n_fluid dx^2 + M/rho0) / W.
+    The seed's case starts at its floating draft (on the lattice), so its
+    level is water_depth; a body that starts higher, lower or heavier (e.g.
+    dropped) moves the level."""
+    b = cfg["body"]
+    water = n_fluid * cfg["numerics"]["dx"] ** 2
+    return (water + b["mass"] / cfg["fluid"]["rho0"]) / cfg["tank"]["width"]
 
 
-def exact_equilibrium(cfg: dict):
+def fluid_count(path: str | Path) -> int:
+    """The run's number of fluid particles (constant), from its first frame."""
+    first = next(frames(path, ("kind",)), None)
+    if first is None:
+        fail(f"{path}: no frames in /frames")
+    return int(np.count_nonzero(first["kind"] == 0))
+
+
+def exact_equilibrium(cfg: dict, n_fluid: int):
     """The exact equilibrium for the body of a result file's config, at the
-    level the water settles to (:func:`settled_waterline`)."""
+    level its ``n_fluid`` fluid particles settle to (:func:`settled_waterline`)."""
     from psph.exact import floating_equilibrium
 
     b = cfg["body"]
@@ -49,7 +55,7 @@ def exact_equilibrium(cfg: dict):
     polygon = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
     cg = np.array([b["x_centre"] + b["cg_offset"], b["y_centre"]])
     return floating_equilibrium(polygon, b["mass"], cg, rho0=cfg["fluid"]["rho0"],
-                                theta0=0.0, waterline=settled_waterline(cfg))
+                                theta0=0.0, waterline=settled_waterline(cfg, n_fluid))
 
 
 def final_errors(path: str | Path, last: float = 1.0, at: float | None = None) -> dict:
@@ -57,7 +63,7 @@ def final_errors(path: str | Path, last: float = 1.0, at: float | None = None) -
     the last record (or the last one at or before time ``at``), and their
     means over the ``last`` seconds up to it."""
     cfg = read_config(path)
-    eq = exact_equilibrium(cfg)
+    eq = exact_equilibrium(cfg, fluid_count(path))
     b = series(path, "body")
     t, theta, yg = b["time"], b["theta"], b["cg"][:, 1]
     if at is not None:

@@ -87,12 +87,13 @@ def test_seed_case_reaches_the_exact_equilibrium(tmp_path):
 @pytest.mark.parametrize("body", [{}, {"mass": 200.0}, {"y_centre": 1.3}, {"mass": 100.0, "y_centre": 0.9}])
 def test_the_reference_waterline_holds_the_water_the_case_builds(body):
     """postproc's exact equilibrium is taken at the level the water settles
-    to.  That level times the tank width must hold the fluid the case
-    builds (N particles of volume dx^2 each at the start) plus the area the
-    floating body displaces, M/rho0.  A body that does not start at its
-    draft (heavier, or dropped from above the water) moves the level; the
-    reference once took water_depth for it, a CG-height error of 0.012 L
-    for mass 200."""
+    to, from the fluid particles of the run (n dx^2) and the area the
+    floating body displaces (M/rho0).  With the body's outline on the
+    lattice (here) the water is also the block less the outline's part in
+    it, and the level (water_width water_depth - that part + M/rho0) / W.
+    A body that does not start at its draft (heavier, or dropped from above
+    the water) moves the level; the reference once took water_depth for it,
+    a CG-height error of 0.012 L for mass 200."""
     import tomllib
 
     from floating_body import settled_waterline  # postproc/floating_body.py
@@ -101,8 +102,29 @@ def test_the_reference_waterline_holds_the_water_the_case_builds(body):
 
     cfg = case_config("floating_body", numerics={"dx": 0.05}, body=body)
     kind = cases.get("floating_body").build(cfg).particles.kind
-    level = settled_waterline(tomllib.loads(to_toml(cfg)))  # as postproc reads it from a result
-    held = np.count_nonzero(kind == 0) * cfg.numerics.dx ** 2 + cfg.body.mass / cfg.fluid.rho0
-    assert level * cfg.tank.width == pytest.approx(held, rel=1e-12)
+    level = settled_waterline(tomllib.loads(to_toml(cfg)), int(np.count_nonzero(kind == 0)))
+    b, t = cfg.body, cfg.tank
+    inside = b.width * min(max(t.water_depth - (b.y_centre - b.height / 2), 0.0), b.height)
+    geometric = (t.water_width * t.water_depth - inside + b.mass / cfg.fluid.rho0) / t.width
+    assert level == pytest.approx(geometric, rel=1e-12)
     if not body:  # the seed's case starts at its floating draft
-        assert level == pytest.approx(cfg.tank.water_depth, abs=1e-15)
+        assert level == pytest.approx(t.water_depth, abs=1e-15)
+
+
+def test_a_body_whose_particles_start_at_a_wall_is_refused():
+    """The guard stops a free body whose particles come within dx/2 of a
+    wall (no body-wall contact).  The outline's check did not see that a
+    body 0.875 m wide at dx = 0.05 (17.5 spacings) has its last particle
+    on its right edge, 2 cm from the wall: the run started and stopped at
+    step 1 (exit 3).  Now it is bad input; 1 cm further from the wall it runs."""
+    from psph import cases
+    from psph.errors import ConfigError
+
+    near = case_config("floating_body", numerics={"dx": 0.05},
+                       body={"width": 0.875, "x_centre": 2.5425, "cg_offset": 0.0})
+    with pytest.raises(ConfigError, match=r"particles span x = \[2\.13, 2\.98\] m .* dx/2 = 0\.025 m clear"):
+        cases.get("floating_body").build(near)
+    clear = case_config("floating_body", numerics={"dx": 0.05},
+                        body={"width": 0.875, "x_centre": 2.5325, "cg_offset": 0.0})
+    built = cases.get("floating_body").build(clear).particles
+    assert built.x[built.kind == 2].max() == pytest.approx(2.97)

@@ -122,26 +122,41 @@ def test_dam_break_script_bad_options_are_one_line_exit_2(tmp_path):
                                      "point with T <= 2.7)".format(tmp_path / "result.h5")), p.stderr
 
 
-def test_compare_density_refuses_a_hydrostatic_run_without_its_last_second(tmp_path):
+def test_front_comparison_refuses_a_front_that_starts_late(tmp_path):
+    """np.interp holds a front's first value before its first point: a CSV
+    from T = 1.5 on was compared at T = 0 (a 'deviation' of 0.9 a, exit 0)."""
+    late = tmp_path / "late.csv"
+    late.write_text("T,X\n1.5,1.9\n3.0,3.5\n")
+    p = subprocess.run([sys.executable, str(ROOT / "postproc" / "front_comparison.py"), f"late={late}",
+                        "--png", str(tmp_path / "f.png")], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stdout == "", p.stderr
+    assert p.stderr.strip().endswith(f"late ({late}) starts at T = 1.500, after T = 0.000 "
+                                     f"(the first reference point)"), p.stderr
+
+
+@pytest.mark.parametrize("reached", [0.0, 3.5])
+def test_compare_density_refuses_a_hydrostatic_run_without_its_last_second(tmp_path, reached):
     """The hydrostatic errors are taken over the frames of the run's last
-    second: a run stopped early (here one frame at t = 0 of a 4 s run) is
-    one line and exit 2, the document left alone."""
+    second: a run stopped early (here at t = 0 or 3.5 s of a 4 s run: no
+    frame, or part of that second) is one line and exit 2, the document
+    left alone."""
     run = tmp_path / "study" / "hydro_short"
     run.mkdir(parents=True)
     path = result_like(run / "result.h5", case="hydrostatic")
     with h5py.File(path, "r+") as f:
         f.attrs["config"] = ('case = "hydrostatic"\n[fluid]\nrho0 = 1000.0\ngravity = 9.81\n'
                              '[tank]\nwater_depth = 1.0\n[run]\nend_time = 4.0\n')
-        g = f["frames"].create_group("000000")
-        g.attrs["time"], g.attrs["step"] = 0.0, 0
-        g["kind"], g["x"], g["p"] = [0], [[0.5, 0.5]], [4905.0]
-        f.create_group("diagnostics")["time"] = [0.0]
+        for k, t in enumerate(sorted({0.0, reached})):
+            g = f["frames"].create_group(f"{k:06d}")
+            g.attrs["time"], g.attrs["step"] = t, k
+            g["kind"], g["x"], g["p"] = [0], [[0.5, 0.5]], [4905.0]
+        f.create_group("diagnostics")["time"] = sorted({0.0, reached})
     doc = tmp_path / "doc.md"
     p = subprocess.run([sys.executable, str(ROOT / "postproc" / "compare_density.py"), str(tmp_path / "study"),
                         "--doc", str(doc)], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and not doc.exists() and "Traceback" not in p.stderr, p.stderr
-    assert p.stderr.strip() == (f"compare_density.py: error: {path}: no frame in the last second before "
-                                f"run.end_time = 4 s; the run ends at t = 0 s")
+    assert p.stderr.strip() == (f"compare_density.py: error: {path}: the run ends at t = {reached:g} s, "
+                                f"before run.end_time = 4 s; the errors are taken over its last second")
 
 
 @pytest.mark.parametrize("script, case", [("dam_break", "hydrostatic"), ("hydrostatic", "floating_body"),
