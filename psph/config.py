@@ -344,6 +344,23 @@ def _check_unread_settings(cfg: Config) -> None:
                                   f"{selector} = {show(_setting(cfg, selector))} would ignore it")
 
 
+def _check_whole_spacings(t: "TankConfig", dx: float) -> None:
+    """The water block is a lattice of whole spacings: its particles (each of
+    volume dx^2) fill water_width x water_depth exactly, so the references
+    (the hydrostatic p = rho0 g (H - y), the dam break's column a x 2a) are
+    those of the water the run has.  A fraction of a spacing was rounded:
+    up, the block overfilled the tank (its last column on the wall's face:
+    the water leaked into the wall) or stood above water_depth; down, it
+    fell short of it."""
+    for key, length in (("water_width", t.water_width), ("water_depth", t.water_depth)):
+        n = length / dx
+        if abs(n - round(n)) > 1e-6 * max(1.0, n):
+            lo, hi = math.floor(n), math.ceil(n)
+            raise ConfigError(f"numerics.dx = {dx:g} does not divide tank.{key} = {length:g} "
+                              f"({n:.4f} spacings): the water block must be a whole number of "
+                              f"particles across; e.g. dx = {length / hi:.6g} or {length / lo:.6g}")
+
+
 def _check_consistency(cfg: Config) -> None:
     _check_unread_settings(cfg)
     t, dx = cfg.tank, cfg.numerics.dx
@@ -356,6 +373,7 @@ def _check_consistency(cfg: Config) -> None:
                           f"4 particles across (dx <= {min(t.water_width, t.water_depth) / 4:g})")
     if min(t.width, t.height) / dx > 20000:
         raise ConfigError(f"numerics.dx = {dx} is too fine for this tank (more than 20000 particles across)")
+    _check_whole_spacings(t, dx)
     _check_wall_layers(cfg.numerics)
     _check_paei_element(cfg)
     g = cfg.guard
@@ -387,10 +405,16 @@ def _check_scales(cfg: Config) -> None:
     or a division by zero (or an overflow) ends the run mid-step."""
     tiny = sys.float_info.min
     h, rho0 = cfg.h, cfg.fluid.rho0  # products, not **: a float power raises on overflow
+    both = f"numerics.dx = {cfg.numerics.dx:g} and fluid.rho0 = {rho0:g}"
+    # the viscous terms divide by (r^2 + (0.1 h)^2) rho_a rho_b (rho_a + rho_b)
+    # (fluid._pair_terms), r < 2h: from 0.02 h^2 rho0^3 up to 10 h^2 rho0^3
     for name, value, source in (("h^4", h * h * h * h, f"numerics.dx = {cfg.numerics.dx:g}"),
-                                ("rho0^2", rho0 * rho0, f"fluid.rho0 = {rho0:g}")):
+                                ("rho0^2", rho0 * rho0, f"fluid.rho0 = {rho0:g}"),
+                                ("0.02 h^2 rho0^3", 0.02 * h * h * rho0 * rho0 * rho0, both),
+                                ("10 h^2 rho0^3", 10.0 * h * h * rho0 * rho0 * rho0, both)):
         if not tiny < value < math.inf:
-            raise ConfigError(f"{source} gives {name} = {value:g}, not representable in double "
+            verb = "give" if source is both else "gives"
+            raise ConfigError(f"{source} {verb} {name} = {value:g}, not representable in double "
                               f"precision; give lengths in m and densities in kg/m3")
 
 
@@ -401,6 +425,9 @@ def _check_time_step_limits(cfg: Config) -> None:
     supersonic; WCSPH wants c0 >= 10 |v|max (Monaghan 1994).  The viscous
     limit cfl h^2/(2 nu) (integrate.time_step) below the guard's floor
     guard.dt_min_fraction cfl h/c0 would stop every run at once."""
+    if cfg.fluid.c0 == 0 and cfg.fluid.gravity == 0:
+        raise ConfigError("fluid.gravity = 0: the speed of sound fluid.c0_factor sqrt(g H) would be 0; "
+                          "give fluid.c0 (about 10 times the fastest flow speed)")
     surface = math.sqrt(cfg.fluid.gravity * cfg.tank.water_depth)
     if cfg.c0 < surface:
         raise ConfigError(f"c0 = {cfg.c0:g} m/s (fluid.c0, fluid.c0_factor) is below sqrt(g H) = "
@@ -413,6 +440,20 @@ def _check_time_step_limits(cfg: Config) -> None:
                           f"the guard's floor guard.dt_min_fraction cfl h/c0 (h^2/(2 nu) = {viscous:.3g} s, "
                           f"guard.dt_min_fraction h/c0 = {floor:.3g} s)")
     _check_step_count(cfg)
+    _check_start_in_guard_band(cfg)
+
+
+def _check_start_in_guard_band(cfg: Config) -> None:
+    """The hydrostatic start is rho0 (1 + rho0 g H / B)^(1/gamma) at the
+    bottom (Tait, B = c0^2 rho0 / gamma): a c0 just above sqrt(g H), or a
+    tight guard.density_max, puts it above the guard band, and the guard
+    stopped the run at step 1 ("the fluid density rose", which it had not)."""
+    f, g = cfg.fluid, cfg.guard
+    bottom = (1.0 + f.rho0 * f.gravity * cfg.tank.water_depth / cfg.tait_b) ** (1.0 / f.gamma)
+    if bottom > g.density_max:
+        raise ConfigError(f"the still water's density at the bottom, {bottom:.6g} rho0 (Tait with "
+                          f"c0 = {cfg.c0:g} m/s: fluid.c0, fluid.c0_factor), lies above "
+                          f"guard.density_max = {g.density_max:g}: raise c0 or guard.density_max")
 
 
 def _check_step_count(cfg: Config) -> None:

@@ -26,8 +26,8 @@ def raw(name="dam_break", **sections):
 
 
 def test_defaults_and_layers():
-    cfg = cfg_of("dam_break", "--set", "numerics.cfl=0.2", "--dx", "0.005", "--end-time", "0.1")
-    assert cfg.numerics.cfl == 0.2 and cfg.numerics.dx == 0.005 and cfg.run.end_time == 0.1
+    cfg = cfg_of("dam_break", "--set", "numerics.cfl=0.2", "--dx", "0.00292", "--end-time", "0.1")
+    assert cfg.numerics.cfl == 0.2 and cfg.numerics.dx == 0.00292 and cfg.run.end_time == 0.1
     assert cfg.tank.width == pytest.approx(4 * 0.146)
     # the effective config written out reads back to the same config
     again = build_config(tomllib.loads(to_toml(cfg)), cases.names())
@@ -45,10 +45,10 @@ def test_later_layers_win(tmp_path):
     beats the case file, which beats the case's defaults, which beat the
     built-in default; removing the winner each time exposes the next."""
     f = tmp_path / "case.toml"
-    f.write_text('case = "dam_break"\n[numerics]\ndx = 0.01\n[run]\nend_time = 0.3\n')
-    assert cfg_of(str(f), "--set", "numerics.dx=0.008", "--dx", "0.006").numerics.dx == 0.006
-    assert cfg_of(str(f), "--set", "numerics.dx=0.008").numerics.dx == 0.008
-    assert cfg_of(str(f)).numerics.dx == 0.01
+    f.write_text('case = "dam_break"\n[numerics]\ndx = 0.0073\n[run]\nend_time = 0.3\n')  # a/20
+    assert cfg_of(str(f), "--set", "numerics.dx=0.00584", "--dx", "0.00292").numerics.dx == 0.00292
+    assert cfg_of(str(f), "--set", "numerics.dx=0.00584").numerics.dx == 0.00584
+    assert cfg_of(str(f)).numerics.dx == 0.0073
     assert cfg_of("dam_break").numerics.dx == pytest.approx(0.146 / 40)  # the case's default
     assert cfg_of("dam_break").numerics.cfl == NumericsConfig().cfl  # no case sets it: built-in
     assert cfg_of(str(f), "--set", "run.end_time=0.2", "--end-time", "0.1").run.end_time == 0.1
@@ -80,6 +80,16 @@ def test_bare_string_override():
     ({"output": {"checkpoint_keep": 0}}, ["output.checkpoint_keep", "must be >= 1"]),
     ({"output": {"checkpoint_seconds": -5}}, ["output.checkpoint_seconds", "must be >= 0"]),
     ({"fluid": {"rho0": 1e-160}}, ["fluid.rho0 = 1e-160", "rho0^2", "double precision"]),
+    # rho0^2 is normal, but the viscous terms' (r^2 + (0.1 h)^2) rho_a rho_b (rho_a + rho_b) is 0
+    ({"fluid": {"rho0": 1e-110}}, ["fluid.rho0 = 1e-110 give 0.02 h^2 rho0^3 = 0", "double precision"]),
+    ({"fluid": {"rho0": 1e150}}, ["fluid.rho0 = 1e+150 give 0.02 h^2 rho0^3 = inf"]),
+    # the column a = 0.146 m is 29.2 spacings of 5 mm: the block overfilled (or fell short of) it
+    ({"numerics": {"dx": 0.005}}, ["numerics.dx = 0.005 does not divide tank.water_width = 0.146",
+                                   "29.2000 spacings", "e.g. dx = 0.00486667 or 0.00503448"]),
+    ({"fluid": {"gravity": 0.0}}, ["fluid.gravity = 0", "give fluid.c0"]),
+    # Tait at the bottom of the 2a column: (1 + 7 g H / c0^2)^(1/7) = 1.3146 at c0 = 1.1 sqrt(g H)
+    ({"fluid": {"c0_factor": 1.1}}, ["density at the bottom, 1.3146 rho0", "guard.density_max = 1.3"]),
+    ({"guard": {"density_max": 1.0}}, ["density at the bottom, 1.00", "guard.density_max = 1:"]),
     ({"tank": {"width": 1e-90, "height": 1e-90, "water_width": 1e-90, "water_depth": 1e-90},
       "numerics": {"dx": 2e-91}}, ["numerics.dx = 2e-91", "h^4"]),
     ({"fluid": {"c0": 0.5}}, ["c0 = 0.5 m/s", "below sqrt(g H)"]),  # dam break: sqrt(g 2a) = 1.69 m/s

@@ -344,12 +344,12 @@ def test_config_that_is_not_a_table(raw):
 
 def test_particle_cap_is_an_upper_bound_and_lets_big_runs_pass():
     # just below the cap: valid (not built here); just above: rejected
-    cfg = build_config(raw_with("hydrostatic", numerics={"dx": 3e-4}), NAMES)
+    cfg = build_config(raw_with("hydrostatic", numerics={"dx": 1 / 3200}), NAMES)
     assert 0.5 * MAX_PARTICLES < max_particles(cfg) <= MAX_PARTICLES
     with pytest.raises(ConfigError, match="particles"):
         build_config(raw_with("hydrostatic", numerics={"dx": 2e-4}), NAMES)
-    for name in NAMES:  # the estimate bounds what the case builds
-        cfg = build_config(raw_with(name, numerics={"dx": 0.03}), NAMES)
+    for name in NAMES:  # the estimate bounds what the case builds (dx dividing its water block)
+        cfg = build_config(raw_with(name, numerics={"dx": 0.0292 if name == "dam_break" else 0.025}), NAMES)
         assert cases.get(name).build(cfg).particles.n <= max_particles(cfg)
 
 
@@ -412,7 +412,7 @@ def test_hostile_paths(tmp_path):
     ("numerics.dx=1e999", ["numerics.dx", "finite"]),
     ("numerics.dx={a.b = 1}", ["numerics.dx", "expected a number"]),
     ("numerics.kernel=cubic\n", None),
-    ("numerics.dx=0.01 # a comment", None),
+    ("numerics.dx=0.0073 # a comment", None),
     ("numerics.a\nb=1", ["numerics.a\\nb"]),
     ("a\nb.c=1", ["[a\\nb]"]),
     ("numerics.dx.x=1", ["section.key"]),

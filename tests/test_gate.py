@@ -96,7 +96,7 @@ def test_a_gate_that_would_leave_the_domain_is_refused():
         cases.get("dam_break").build(case_config("dam_break", gate={"speed": 5.0}))
     with pytest.raises(ConfigError, match=r"tank\.water_width .*no room for the gate"):
         cases.get("dam_break").build(case_config("dam_break", gate={"speed": 1.0},
-                                                 tank={"water_width": 0.58}))
+                                                 tank={"water_width": 159 * 0.146 / 40}))
 
 
 def test_without_a_gate_there_is_no_body():
