@@ -111,20 +111,21 @@ def test_the_reference_waterline_holds_the_water_the_case_builds(body):
         assert level == pytest.approx(t.water_depth, abs=1e-15)
 
 
-def test_a_body_whose_particles_start_at_a_wall_is_refused():
-    """The guard stops a free body whose particles come within dx/2 of a
-    wall (no body-wall contact).  The outline's check did not see that a
-    body 0.875 m wide at dx = 0.05 (17.5 spacings) has its last particle
-    on its right edge, 2 cm from the wall: the run started and stopped at
-    step 1 (exit 3).  Now it is bad input; 1 cm further from the wall it runs."""
+def test_a_body_of_a_fraction_of_spacings_is_refused():
+    """A body 0.875 m wide at dx = 0.05 (17.5 spacings) had 18 particles
+    reaching past its outline, which the exact equilibrium takes; 2 cm from
+    the right wall its last particle sat within dx/2 of it, and the guard
+    stopped the run at step 1.  Whole spacings fill the outline exactly,
+    dx/2 inside it; 0.85 m (17 spacings) runs."""
     from psph import cases
     from psph.errors import ConfigError
 
     near = case_config("floating_body", numerics={"dx": 0.05},
                        body={"width": 0.875, "x_centre": 2.5425, "cg_offset": 0.0})
-    with pytest.raises(ConfigError, match=r"particles span x = \[2\.13, 2\.98\] m .* dx/2 = 0\.025 m clear"):
+    with pytest.raises(ConfigError, match=r"body\.width = 0\.875 is 17\.5000 spacings of numerics\.dx = 0\.05"):
         cases.get("floating_body").build(near)
-    clear = case_config("floating_body", numerics={"dx": 0.05},
-                        body={"width": 0.875, "x_centre": 2.5325, "cg_offset": 0.0})
-    built = cases.get("floating_body").build(clear).particles
-    assert built.x[built.kind == 2].max() == pytest.approx(2.97)
+    whole = case_config("floating_body", numerics={"dx": 0.05},
+                        body={"width": 0.85, "x_centre": 2.555, "cg_offset": 0.0})
+    built = cases.get("floating_body").build(whole).particles
+    body = built.x[built.kind == 2]
+    assert body.min() == pytest.approx(2.155) and body.max() == pytest.approx(2.955)  # dx/2 inside 2.13-2.98

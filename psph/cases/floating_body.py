@@ -43,22 +43,16 @@ def check(cfg: Config) -> None:
                           f"[0, {t.width:g}] x [0, {t.height:g}] m (body.x_centre, body.y_centre)")
     if min(cfg.body.width, cfg.body.height) < 4 * cfg.numerics.dx:
         raise ConfigError(f"numerics.dx = {cfg.numerics.dx}: the body must be at least 4 particles across")
+    for key in ("width", "height"):
+        # the particles fill the outline that psph.exact's equilibrium takes, and
+        # lie dx/2 inside it, so an outline inside the tank keeps them off the
+        # walls (the guard stops a free body within dx/2 of one)
+        n = getattr(cfg.body, key) / cfg.numerics.dx
+        if abs(n - round(n)) > 1e-6 * max(1.0, n):
+            raise ConfigError(f"body.{key} = {getattr(cfg.body, key):g} is {n:.4f} spacings of numerics.dx = "
+                              f"{cfg.numerics.dx:g}: the body must be a whole number of particles across")
     if abs(cfg.body.cg_offset) >= 0.5 * cfg.body.width:
         raise ConfigError(f"body.cg_offset = {cfg.body.cg_offset}: must lie within the body's half-width")
-
-
-def check_clear_of_walls(body: Particles, cfg: Config) -> None:
-    """The body's particles at least half a spacing from every wall face,
-    as the blow-up guard asks of a free body (psph has no body-wall
-    contact): the outline alone does not say it, since with width/dx not a
-    whole number the outermost particles lie up to dx/2 outside it."""
-    half = 0.5 * cfg.numerics.dx
-    x_lo, x_hi, y_lo = float(body.x.min()), float(body.x.max()), float(body.y.min())
-    if x_lo < half or x_hi > cfg.tank.width - half or y_lo < half:
-        raise ConfigError(f"the body's particles span x = [{x_lo:.6g}, {x_hi:.6g}] m from y = {y_lo:.6g} m: "
-                          f"they must stay dx/2 = {half:g} m clear of the tank walls (x = 0, "
-                          f"x = {cfg.tank.width:g}, y = 0), as psph has no body-wall contact "
-                          f"(body.x_centre, body.y_centre, body.width, body.height)")
 
 
 def build(cfg: Config) -> CaseSetup:
@@ -71,7 +65,6 @@ def build(cfg: Config) -> CaseSetup:
     tank = tank_with_water(cfg, (0.0, cfg.tank.water_width), cfg.tank.water_depth, outside_body)
     cg = (cfg.body.x_centre + cfg.body.cg_offset, cfg.body.y_centre)
     body = body_block((x0, x1, y0, y1), cg, cfg, tank.particles.n)
-    check_clear_of_walls(body, cfg)
     rigid = RigidBody(mass=cfg.body.mass, inertia=cfg.body.inertia, fixed=cfg.body.fixed)
     state = BodyState(x=cg[0], y=cg[1], theta=0.0)
     return CaseSetup(Particles.concat([tank.particles, body]), tank.box, tank.water_depth,
