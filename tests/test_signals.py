@@ -145,11 +145,13 @@ def test_sigkill_mid_checkpoint_leaves_the_previous_one_usable(tmp_path):
         for pid in ranks_of(proc):
             os.kill(pid, signal.SIGKILL)
         proc.communicate(timeout=60)
-        if list((out / "checkpoints").glob("*.tmp")):  # killed while writing one
+        # killed while writing one, with an earlier one complete (a kill inside
+        # the very first write leaves no previous checkpoint to continue from)
+        if list((out / "checkpoints").glob("*.tmp")) and list_checkpoints(out / "checkpoints"):
             print(f"attempt {attempt}: killed inside a checkpoint write")
             break
     else:
-        pytest.fail("no kill landed inside a checkpoint write in 20 attempts")
+        pytest.fail("no kill landed inside a checkpoint write after a complete one in 20 attempts")
     latest = list_checkpoints(out / "checkpoints")[-1]
     res = run_psph(["--restart", str(latest), "--quiet"], ranks=2, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
