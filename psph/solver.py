@@ -23,7 +23,7 @@ from psph.physics.boundary import copy_boundary_values, extrapolate_boundary
 from psph.physics.density import REINITIALISING, paei_density, shepard_density
 from psph.physics.fluid import (BODY, FLUID, PRESSURE_FORMS, WALL_NOSLIP, WALL_RIGID,
                                WALL_VELOCITIES, eos_pressure, fluid_rates)
-from psph.physics.guard import BODY_AT_WALL, CAUSES, DENSITY_HIGH, DENSITY_LOW, first_unphysical
+from psph.physics.guard import CAUSES, DENSITY_HIGH, DENSITY_LOW, first_unphysical
 from psph.physics.integrate import half_kick, kick_drift, max_speed2, predict, time_step
 from psph.physics.kernels import KERNEL_IDS
 
@@ -235,7 +235,7 @@ def check_state(dom: StripDomain, owned: Particles, prm: SolverParams) -> None:
     if i >= 0:
         band = (f" (guard band {prm.rho_band[0]:.6g} to {prm.rho_band[1]:.6g})"
                 if cause in (DENSITY_LOW, DENSITY_HIGH) else "")
-        which = f"body {o.body[i]}" if cause == BODY_AT_WALL else f"kind {o.kind[i]}"
+        which = f"body {o.body[i]}" if o.kind[i] == BODY else f"kind {o.kind[i]}"
         problem = (f"{CAUSES[cause]}: particle gid {o.gid[i]} ({which}) at "
                    f"x = {o.x[i]:.6g}, y = {o.y[i]:.6g} m, v = ({o.vx[i]:.4g}, {o.vy[i]:.4g}) m/s, "
                    f"rho = {o.rho[i]:.6g} kg/m3{band}")

@@ -155,3 +155,14 @@ def test_a_floating_body_that_reaches_a_wall_is_a_blowup(tmp_path):
                      "particle gid") == 1 and "(body 0) at x = 0.02" in err, err
     with h5py.File(tmp_path / "blowup.h5", "r") as dump:
         assert dump.attrs["time"] < 0.5
+
+
+def test_a_body_particle_leaving_the_domain_names_its_body(tmp_path):
+    """A body far too light for its fluid load (1 g/m against 160 kg/m) is
+    flung out of the domain within a few steps (the explicit coupling: the
+    time step does not look at the body).  The message names the body, not
+    only a particle gid a user would have to look up."""
+    res = run_psph(["floating_body", "--dx", "0.1", "--end-time", "0.1", "--set", "body.mass=1e-3",
+                    "--quiet", "--out", str(tmp_path)], timeout=300)
+    assert res.returncode == 3, res.stderr[-3000:]
+    assert res.stderr.count("(of body 0) left the domain at") == 1, res.stderr

@@ -289,7 +289,8 @@ def _outside(particles: Particles, k: int, verb: str) -> tuple[str, str] | None:
     """The problem report for particle k outside the lattice (k < 0: none)."""
     if k < 0:
         return None
-    return ("BlowUpError", f"particle gid {particles.gid[k]} {verb} the domain at "
+    of_body = f" (of body {particles.body[k]})" if particles.body[k] >= 0 else ""
+    return ("BlowUpError", f"particle gid {particles.gid[k]}{of_body} {verb} the domain at "
             f"x = {particles.x[k]:.6g}, y = {particles.y[k]:.6g} m")
 
 
