@@ -344,6 +344,13 @@ def _check_unread_settings(cfg: Config) -> None:
                                   f"{selector} = {show(_setting(cfg, selector))} would ignore it")
 
 
+def is_whole_spacings(length: float, dx: float) -> bool:
+    """Whether ``length`` is a whole number of spacings dx (to 1e-6 relative:
+    a/40 = 0.0036499999999999996 divides a = 0.146)."""
+    n = length / dx
+    return abs(n - round(n)) <= 1e-6 * max(1.0, n)
+
+
 def _check_whole_spacings(t: "TankConfig", dx: float) -> None:
     """The water block is a lattice of whole spacings: its particles (each of
     volume dx^2) fill water_width x water_depth exactly, so the references
@@ -353,8 +360,8 @@ def _check_whole_spacings(t: "TankConfig", dx: float) -> None:
     the water leaked into the wall) or stood above water_depth; down, it
     fell short of it."""
     for key, length in (("water_width", t.water_width), ("water_depth", t.water_depth)):
-        n = length / dx
-        if abs(n - round(n)) > 1e-6 * max(1.0, n):
+        if not is_whole_spacings(length, dx):
+            n = length / dx
             lo, hi = math.floor(n), math.ceil(n)
             raise ConfigError(f"numerics.dx = {dx:g} does not divide tank.{key} = {length:g} "
                               f"({n:.4f} spacings): the water block must be a whole number of "

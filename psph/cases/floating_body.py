@@ -6,7 +6,7 @@ from the geometric centre, released upright in a tank 3 L wide with water
 from __future__ import annotations
 
 from psph.cases.geometry import CaseSetup, body_block, tank_with_water
-from psph.config import Config
+from psph.config import Config, is_whole_spacings
 from psph.errors import ConfigError
 from psph.particles import Particles
 from psph.physics.body import BodyState, RigidBody
@@ -47,10 +47,10 @@ def check(cfg: Config) -> None:
         # the particles fill the outline that psph.exact's equilibrium takes, and
         # lie dx/2 inside it, so an outline inside the tank keeps them off the
         # walls (the guard stops a free body within dx/2 of one)
-        n = getattr(cfg.body, key) / cfg.numerics.dx
-        if abs(n - round(n)) > 1e-6 * max(1.0, n):
-            raise ConfigError(f"body.{key} = {getattr(cfg.body, key):g} is {n:.4f} spacings of numerics.dx = "
-                              f"{cfg.numerics.dx:g}: the body must be a whole number of particles across")
+        length, dx = getattr(cfg.body, key), cfg.numerics.dx
+        if not is_whole_spacings(length, dx):
+            raise ConfigError(f"body.{key} = {length:g} is {length / dx:.4f} spacings of numerics.dx = "
+                              f"{dx:g}: the body must be a whole number of particles across")
     if abs(cfg.body.cg_offset) >= 0.5 * cfg.body.width:
         raise ConfigError(f"body.cg_offset = {cfg.body.cg_offset}: must lie within the body's half-width")
 
