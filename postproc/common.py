@@ -8,7 +8,7 @@ import sys
 import tomllib
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator, NoReturn
+from typing import Any, Callable, Iterator, NoReturn
 
 import h5py
 import numpy as np
@@ -17,9 +17,13 @@ HERE = Path(__file__).resolve().parent
 REFERENCE_DAM_BREAK = HERE / "data" / "koshizuka_oka_1996_surge_front.csv"
 
 
-def study_arguments(description: str, doc_name: str) -> tuple[Path, Path]:
+def study_arguments(description: str, doc_name: str,
+                    runs: tuple[str, ...] = ("*/result.h5",)) -> tuple[Path, Path]:
     """(STUDY_DIR, --doc path) of a study script; the document defaults to
-    docs/<doc_name> of this checkout."""
+    docs/<doc_name> of this checkout.  STUDY_DIR must hold a result for each
+    of the glob patterns ``runs`` (the runs the script reads), or the
+    document would be rewritten with an empty table: a folder of other runs
+    is refused."""
     import argparse
 
     ap = argparse.ArgumentParser(description=description,
@@ -28,9 +32,31 @@ def study_arguments(description: str, doc_name: str) -> tuple[Path, Path]:
     ap.add_argument("--doc", default=str(HERE.parent / "docs" / doc_name))
     args = ap.parse_args()
     study = Path(args.study)
-    if not any(study.glob("*/result.h5")):  # or the document would be rewritten empty
-        fail(f"{study}: no study results (*/result.h5) in it; the study's run/ script makes them")
+    missing = [pattern for pattern in runs if not any(study.glob(pattern))]
+    if missing:
+        fail(f"{study}: no study results ({', '.join(missing)}) in it; the study's run/ script makes them")
     return study, Path(args.doc)
+
+
+def study_setting(paths: list[Path], what: str, get: Callable[[dict], Any]) -> Any:
+    """The one value of a setting (``get`` of the config) that the study's
+    runs ``paths`` share, e.g. their dx: runs that differ are not one study,
+    and the document's headings would describe only some of them."""
+    values = {p: get(read_config(p)) for p in paths}
+    distinct = sorted(set(values.values()), key=repr)
+    if len(distinct) > 1:
+        listing = ", ".join(f"{p.parent.name}: {v!r}" for p, v in values.items())
+        fail(f"the study's runs differ in {what} ({listing}); one study runs them all alike")
+    return distinct[0]
+
+
+def check_reached_end(path: Path, purpose: str) -> None:
+    """Refuse a run that stopped before its run.end_time (and was not
+    continued): the study's figure ``purpose`` needs the whole run."""
+    t_end = read_config(path)["run"]["end_time"]
+    reached = float(series(path, "diagnostics")["time"][-1])
+    if reached < t_end - 1e-9:
+        fail(f"{path}: the run ends at t = {reached:.6g} s, before run.end_time = {t_end:g} s; {purpose}")
 
 
 def fail(message: str) -> NoReturn:

@@ -84,7 +84,7 @@ def main() -> None:
     args = ap.parse_args()
     args.result = checked_result(args.result, ("floating_body",))
     e = final_errors(args.result)
-    print(f"exact equilibrium: heel {e['exact_theta_deg']:.3f} deg, CG height {e['exact_yg']:.5f} m")
+    print(f"exact equilibrium: heel {e['exact_theta_deg']:.3f} deg, CG height {e['exact_yg']:.5f} L (L = 1 m)")
     print(f"at t = {e['time']:.3f} s: heel error {e['theta_err_deg']:+.3f} deg, CG height error "
           f"{e['yg_err']:+.5f} L; mean of the last second: {e['theta_err_deg_mean']:+.3f} deg, "
           f"{e['yg_err_mean']:+.5f} L")

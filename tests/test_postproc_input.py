@@ -8,7 +8,8 @@ import sys
 import h5py
 import pytest
 
-from common import checked_result, checked_time, frame_at, last_frame, read_config, read_tx_csv, series
+from common import (checked_result, checked_time, frame_at, last_frame, read_config, read_tx_csv, series,
+                    study_setting)
 from conftest import ROOT, run_psph
 
 
@@ -143,9 +144,11 @@ def test_compare_density_refuses_a_hydrostatic_run_without_its_last_second(tmp_p
     run = tmp_path / "study" / "hydro_short"
     run.mkdir(parents=True)
     path = result_like(run / "result.h5", case="hydrostatic")
+    (tmp_path / "study" / "dam_x").mkdir()
+    result_like(tmp_path / "study" / "dam_x" / "result.h5", case="dam_break")
     with h5py.File(path, "r+") as f:
         f.attrs["config"] = ('case = "hydrostatic"\n[fluid]\nrho0 = 1000.0\ngravity = 9.81\n'
-                             '[tank]\nwater_depth = 1.0\n[run]\nend_time = 4.0\n')
+                             '[tank]\nwater_depth = 1.0\n[numerics]\ndx = 0.025\n[run]\nend_time = 4.0\n')
         for k, t in enumerate(sorted({0.0, reached})):
             g = f["frames"].create_group(f"{k:06d}")
             g.attrs["time"], g.attrs["step"] = t, k
@@ -170,20 +173,67 @@ def test_each_script_refuses_a_result_of_another_case(tmp_path, script, case):
                                 f"this script reads case '{script}'")
 
 
+STUDY_RUNS = {"compare_density": ("hydro_x", "dam_x"), "floating_body_study": ("L40_x",)}
+
+
 @pytest.mark.parametrize("script, case", [("compare_density", "floating_body"),
                                           ("floating_body_study", "dam_break")])
 def test_a_study_script_leaves_its_document_alone_on_bad_input(tmp_path, script, case):
-    """A study folder with no results, or with a result of another case, is
-    refused before the document (by default one under docs/) is rewritten."""
+    """A study folder with no results, with only runs the study does not
+    make (a folder of ordinary runs, such as out/), or with a result of
+    another case, is refused before the document (by default one under
+    docs/) is rewritten: the folder of ordinary runs gave an empty table."""
     doc = tmp_path / "doc.md"
     study = tmp_path / "study"
     study.mkdir()
     cmd = [sys.executable, str(ROOT / "postproc" / f"{script}.py"), str(study), "--doc", str(doc)]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and "no study results" in p.stderr and not doc.exists()
-    prefix = "hydro_" if script == "compare_density" else ""
-    (study / f"{prefix}run").mkdir()
-    result_like(study / f"{prefix}run" / "result.h5", case=case)
+    for name in ("hydrostatic", "dam_break", "floating_body"):  # as a `python -m psph CASE` leaves them
+        (study / name).mkdir()
+        result_like(study / name / "result.h5", case=name)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "no study results" in p.stderr and not doc.exists(), p.stderr
+    for run in STUDY_RUNS[script]:
+        (study / run).mkdir()
+        result_like(study / run / "result.h5", case=case)
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and f"a result of case '{case}'" in p.stderr and not doc.exists()
     assert "Traceback" not in p.stderr
+
+
+def test_a_study_of_runs_that_differ_is_refused(tmp_path, capsys):
+    """The study documents' headings give the runs' shared settings (e.g.
+    "dx = 0.025 m"): runs that differ in one are refused, naming each run's
+    value, and runs that agree give that value."""
+    paths = []
+    for name, dx in (("hydro_a", 0.025), ("hydro_b", 0.02), ("hydro_c", 0.025)):
+        (tmp_path / name).mkdir()
+        path = result_like(tmp_path / name / "result.h5", case="hydrostatic")
+        with h5py.File(path, "r+") as f:
+            f.attrs["config"] = f'case = "hydrostatic"\n[numerics]\ndx = {dx}\n'
+        paths.append(path)
+    assert study_setting(paths[::2], "numerics.dx", lambda c: c["numerics"]["dx"]) == 0.025
+    err = stopped(capsys, study_setting, paths, "numerics.dx", lambda c: c["numerics"]["dx"])
+    assert "differ in numerics.dx (hydro_a: 0.025, hydro_b: 0.02, hydro_c: 0.025)" in err
+
+
+@pytest.mark.parametrize("end_time, reached, words", [
+    (20.0, 3.3, "the run ends at t = 3.3 s, before run.end_time = 20 s"),
+    (5.0, 5.0, "run.end_time = 5 s is before the table's t = 10 s")])
+def test_the_floating_body_study_refuses_a_run_short_of_its_table(tmp_path, end_time, reached, words):
+    """Its table gives each run at t = 10 s and at its end: a run stopped
+    early (its "end" column would be the stop) or one ending before 10 s
+    (the "10 s" column would be its end; the column was so mislabelled) is
+    refused, the document left alone."""
+    run = tmp_path / "study" / "L40_paei"
+    run.mkdir(parents=True)
+    path = result_like(run / "result.h5", case="floating_body")
+    with h5py.File(path, "r+") as f:
+        f.attrs["config"] = f'case = "floating_body"\n[run]\nend_time = {end_time}\n'
+        f.create_group("diagnostics")["time"] = [0.0, reached]
+    doc = tmp_path / "doc.md"
+    p = subprocess.run([sys.executable, str(ROOT / "postproc" / "floating_body_study.py"),
+                        str(tmp_path / "study"), "--doc", str(doc)], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and not doc.exists() and "Traceback" not in p.stderr, p.stderr
+    assert p.stderr.startswith(f"floating_body_study.py: error: {path}: ") and words in p.stderr, p.stderr
