@@ -104,7 +104,7 @@ MUTANTS = {
         "    data = {\"gid\": o.gid.copy(),",
         ["tests/test_rank_independence.py::test_frame_rows_are_in_gid_order"]),
     "cfl_bound_removed": (
-        "psph/config.py", "cfl: float = _spec(0.25, gt=0, le=1.0,", "cfl: float = _spec(0.25, gt=0,",
+        "psph/config_schema.py", "cfl: float = _spec(0.25, gt=0, le=1.0,", "cfl: float = _spec(0.25, gt=0,",
         ["tests/test_config.py"]),
 }
 
