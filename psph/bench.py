@@ -25,29 +25,39 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence, TypeVar
 
 from psph.parallel.environment import set_mpi_io_defaults
 
 if TYPE_CHECKING:  # the heavy imports stay out of the launcher
+    from psph.config import Config
     from psph.parallel.comm import Comm
     from psph.runner import RunSummary
 
+T = TypeVar("T")
+WORKER_ERROR = "psph.bench: error: "  # how a worker reports a refused run, one line
 
-def run_dam_break(comm: Comm, dx: float, steps: int,
-                  overrides: Sequence[str] = ()) -> RunSummary:
-    """The benchmarked run: the dam break at ``dx`` for ``steps`` steps, with
-    (almost) no output, in a temporary folder removed afterwards.  Returns
-    the run's RunSummary."""
+
+def bench_config(dx: float, steps: int, overrides: Sequence[str] = ()) -> Config:
+    """The benchmarked run's configuration: the dam break at ``dx`` for
+    ``steps`` steps with (almost) no output, and the ``--set`` overrides."""
     from psph.cli_config import config_from_args
     from psph.__main__ import make_parser
-    from psph.runner import run_case
 
     cli = make_parser().parse_args(["dam_break", "--dx", str(dx), "--max-steps", str(steps),
                                     "--end-time", "100", "--set", "output.interval=1000",
                                     "--set", "output.diagnostics_every=100000"]
                                    + _set_args(list(overrides)))
-    cfg = config_from_args(cli)
+    return config_from_args(cli)
+
+
+def run_dam_break(comm: Comm, dx: float, steps: int,
+                  overrides: Sequence[str] = ()) -> RunSummary:
+    """The benchmarked run (:func:`bench_config`) in a temporary folder
+    removed afterwards.  Returns the run's RunSummary."""
+    from psph.runner import run_case
+
+    cfg = bench_config(dx, steps, overrides)
     tmp = tempfile.mkdtemp() if comm.rank == 0 else None
     out = Path(comm.bcast(tmp))  # one output folder for all ranks
     s = run_case(cfg, comm, out, quiet=True)
@@ -57,11 +67,28 @@ def run_dam_break(comm: Comm, dx: float, steps: int,
     return s
 
 
+def refuse_bad_input(prog: str, check: Callable[[], T], report: bool = True) -> T:
+    """``check()``; a PsphError from it (a bad --dx or --set, say) is one
+    line on stderr (if ``report``: on one rank of several that all raise it)
+    and its exit code (2 for bad input), as in ``python -m psph``."""
+    from psph.config import printable
+    from psph.errors import PsphError
+
+    try:
+        return check()
+    except PsphError as exc:
+        if report:
+            sys.stderr.write(f"{prog}: error: {printable(str(exc))}\n")
+        raise SystemExit(exc.exit_code) from None
+
+
 def _worker(args: argparse.Namespace) -> None:
     from psph.parallel.comm import Comm
 
     comm = Comm()
-    s = run_dam_break(comm, args.dx, args.steps, args.set)
+    # raised on every rank (say too many ranks for the strips): reported once
+    s = refuse_bad_input(WORKER_ERROR.split(":")[0], lambda: run_dam_break(comm, args.dx, args.steps, args.set),
+                         report=comm.rank == 0)
     rss = comm.allgather(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)
     halo = comm.allgather(s.timings.get("domain_halo", 0.0) + s.timings.get("domain_migrate", 0.0))
     if comm.rank == 0:
@@ -94,6 +121,10 @@ def _launch(ranks: int, dx: float, steps: int, cache: str, overrides: list[str])
     result = _bench_result(out.stdout)
     if result is not None:
         return result
+    refused = [line for line in out.stderr.splitlines() if line.startswith(WORKER_ERROR)]
+    if refused:  # psph refused the run: its one line, not the whole output
+        sys.stderr.write(refused[0] + "\n")
+        raise SystemExit(out.returncode or 1)
     raise SystemExit(f"benchmark run failed:\n{out.stdout}\n{out.stderr}")
 
 
@@ -143,8 +174,12 @@ def main(argv: list[str] | None = None) -> None:
         _worker(args)
         return
     if args.variant:
-        _compare_variants(args)
+        variants = dict(_parse_variant(v) for v in args.variant)
+        refuse_bad_input("psph.bench", lambda: [bench_config(args.dx, args.steps, args.set + sets)
+                                                for sets in variants.values()])
+        _compare_variants(args, variants)
         return
+    refuse_bad_input("psph.bench", lambda: bench_config(args.dx, args.steps, args.set))
     print(f"dam break, dx = {args.dx:g} m, {args.steps} steps (machine: {os.cpu_count()} cores); "
           f"median of {args.repeat} interleaved cached runs (min in brackets); speed-up against "
           f"{args.ranks[0]} rank(s)")
@@ -188,13 +223,12 @@ def _parse_variant(text: str) -> tuple[str, list[str]]:
     return label, sets.split(",")
 
 
-def _compare_variants(args: argparse.Namespace) -> None:
+def _compare_variants(args: argparse.Namespace, variants: dict[str, list[str]]) -> None:
     """Cost of config variants on one rank: each variant compiled once, then
     ``--repeat`` rounds of one cached run per variant, one run at a time.
     Reported: the fastest and the median loop time of each, and the ratio
     of its fastest to the first variant's fastest (the VM's noise only ever
     slows a run down, so the fastest run is the least disturbed one)."""
-    variants = dict(_parse_variant(v) for v in args.variant)
     cache = tempfile.mkdtemp(prefix="psph-bench-numba-variants-")
     times: dict[str, list[dict]] = {label: [] for label in variants}
     try:

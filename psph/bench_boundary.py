@@ -73,6 +73,7 @@ def fit_costs(rows: list[tuple[int, int, float]]) -> tuple[np.ndarray, np.ndarra
 
 
 def main(argv: list[str] | None = None) -> None:
+    from psph.bench import refuse_bad_input
     from psph.parallel.comm import Comm
     from psph.runner import warm_up
 
@@ -82,8 +83,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--rounds", type=int, default=9,
                     help="rounds over all tanks; each tank's fastest counts")
     args = ap.parse_args(argv)
+    configs = refuse_bad_input("psph.bench_boundary",
+                               lambda: [tank_config(args.dx, w, d) for w, d in TANKS])
     warm_up(Comm())
-    configs = [tank_config(args.dx, w, d) for w, d in TANKS]
     best: dict[int, tuple[int, int, float]] = {}
     for _ in range(args.rounds):
         for k, cfg in enumerate(configs):

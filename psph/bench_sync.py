@@ -56,7 +56,7 @@ def report(per_rank: list[list[float]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    from psph.bench import run_dam_break
+    from psph.bench import refuse_bad_input, run_dam_break
     from psph.parallel.comm import Comm
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -71,7 +71,9 @@ def main(argv: list[str] | None = None) -> None:
     comm = Comm()
     if args.cores:
         os.sched_setaffinity(0, {args.cores[comm.rank % len(args.cores)]})
-    summary = run_dam_break(comm, args.dx, args.steps)
+    # the same check on every rank; rank 0 reports it (a bad --dx, too many ranks)
+    summary = refuse_bad_input("psph.bench_sync", lambda: run_dam_break(comm, args.dx, args.steps),
+                               report=comm.rank == 0)
     per_rank = comm.allgather(record)
     if comm.rank == 0:
         cores = f", ranks on cores {args.cores}" if args.cores else ""

@@ -26,6 +26,30 @@ def test_bad_counts_are_usage_errors_before_any_run(capsys, argv, words):
     assert stop.value.code == 2 and words in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("argv, words", [
+    (["--dx", "0.03"], "numerics.dx = 0.03 does not divide tank.water_width"),
+    (["--set", "numerics.dxx=1"], "unknown key numerics.dxx"),
+    (["--variant", "a=numerics.kernel=foo"], "numerics.kernel = 'foo': allowed values")])
+def test_a_bad_config_is_one_line_and_exit_2_before_any_run(capsys, argv, words):
+    """As in python -m psph; it was a ConfigError traceback from the worker
+    under mpirun, after the table's header."""
+    with pytest.raises(SystemExit) as stop:
+        main(argv + ["--steps", "5", "--ranks", "1"])
+    captured = capsys.readouterr()
+    assert stop.value.code == 2 and captured.out == ""
+    assert captured.err.startswith("psph.bench: error: ") and words in captured.err
+    assert len(captured.err.splitlines()) == 1
+
+
+def test_the_boundary_benchmark_refuses_a_bad_dx_before_any_run(capsys):
+    from psph.bench_boundary import main as boundary_main
+
+    with pytest.raises(SystemExit) as stop:
+        boundary_main(["--dx", "0.03"])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err.startswith("psph.bench_boundary: error: numerics.dx = 0.03")
+
+
 def test_boundary_cost_fit_recovers_known_costs():
     """The boundary-weight fit is plain least squares: step times built from
     known per-particle costs give those costs back (to round-off), and zero
