@@ -139,6 +139,13 @@ def _restart_config(args: argparse.Namespace):
         raise ConfigError(f"--restart {args.restart}: this is a blow-up dump (the last good state "
                           f"before step {attrs['failed_step']} failed), not a checkpoint; the same "
                           f"physics would fail the same way")
+    folder = args.restart.resolve().parent
+    if folder.name != "checkpoints":
+        # a run continues from DIR/checkpoints/step_N.h5 and DIR/result.h5 (the
+        # frames before it); a copy elsewhere has no result file to continue
+        raise ConfigError(f"--restart {args.restart}: not in a checkpoints/ folder (it is in {folder}); "
+                          f"a run continues from DIR/checkpoints/step_N.h5 beside its DIR/result.h5: "
+                          f"restart from the run's own checkpoints/ folder")
     return config_for_restart(args, str(attrs.get("config", "")))
 
 

@@ -214,6 +214,10 @@ def _refuse_existing_result(result: Path, run_id: str) -> None:
         found = ""
     whose = ("output of this run continued from another checkpoint" if found == run_id else
              f"another run (run_id {found or 'none'}, the checkpoint's is {run_id})")
+    # continuing in place is advice only where that folder has this run's checkpoints
+    # (a branch continued into --out writes none; another run's are not this run's)
+    checkpoints = result.parent / "checkpoints"
+    own = found == run_id and bool(list_checkpoints(checkpoints))
+    also = f", or continue from {checkpoints} in place" if own else ""
     raise ConfigError(f"cannot continue the run into {result.parent} (--out): its result file holds "
-                      f"{whose}; choose an empty --out folder, or continue from "
-                      f"{result.parent / 'checkpoints'} in place")
+                      f"{whose}; choose an empty --out folder{also}")

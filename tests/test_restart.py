@@ -253,6 +253,26 @@ def test_a_restart_into_a_folder_with_a_result_file_is_refused(tmp_path):
     assert "holds output of this run continued from another checkpoint" in res.stderr, res.stderr
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
     assert (branch / "result.h5").read_bytes() == before
+    # the branch's own checkpoints are offered for continuing it in place, and only if it has some
+    assert f"or continue from {branch / 'checkpoints'} in place" in res.stderr
+    shutil.rmtree(branch / "checkpoints")
+    res = run_psph(["--restart", str(out / "checkpoints" / "step_00000020.h5"), "--max-steps", "30",
+                    "--out", str(branch)], timeout=120)
+    assert res.returncode == 2 and "in place" not in res.stderr, res.stderr
+    assert res.stderr.strip().endswith("choose an empty --out folder")
+
+
+def test_a_restart_into_another_runs_folder_offers_no_in_place_continuation(tmp_path):
+    """--out holding another run's result file: the refusal once advised
+    continuing from that folder's checkpoints in place, which it has none
+    of (and which would be the other run's)."""
+    restart_error([], tmp_path)
+    other = tmp_path / "other"
+    psph_ok(["hydrostatic", "--max-steps", "5", "--out", str(other), "--set", "output.checkpoint_every=0"])
+    assert not (other / "checkpoints").exists()
+    res = restart_error(["--restart", "CKPT", "--max-steps", "20", "--out", str(other)], tmp_path)
+    assert res.returncode == 2 and "its result file holds another run" in res.stderr, res.stderr
+    assert res.stderr.strip().endswith("choose an empty --out folder") and "in place" not in res.stderr
 
 
 def test_an_end_time_on_the_frame_grid_up_to_round_off_continues_exactly(tmp_path):
@@ -293,6 +313,24 @@ def test_restart_that_would_run_nothing_is_bad_input(tmp_path, args, message):
     res = restart_error(["--restart", "CKPT", *args], tmp_path)
     assert res.returncode == 2 and message in res.stderr, res.stderr
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+
+
+@pytest.mark.parametrize("out", [[], ["--out", "branch"]])
+def test_a_checkpoint_outside_a_checkpoints_folder_is_refused_and_nothing_written(tmp_path, out):
+    """A checkpoint copied out of DIR/checkpoints/ has no result file beside
+    it to continue: refused by name before any folder is touched (the error
+    once named a result file in the folder above the copy, and left a lock
+    file there)."""
+    restart_error([], tmp_path)
+    copies = tmp_path / "copies"
+    copies.mkdir()
+    ckpt = shutil.copy(tmp_path / "base" / "checkpoints" / "step_00000010.h5", copies)
+    res = run_psph(["--restart", str(ckpt), "--max-steps", "20",
+                    *[str(tmp_path / a) if a == "branch" else a for a in out]], timeout=120)
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+    assert f"--restart {ckpt}: not in a checkpoints/ folder (it is in {copies})" in res.stderr, res.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["base", "copies"]
+    assert [p.name for p in copies.iterdir()] == ["step_00000010.h5"]
 
 
 def test_restart_without_its_result_file_is_bad_input(tmp_path):
