@@ -162,13 +162,18 @@ def last_frame(path: str | Path, fields: tuple[str, ...] = ("kind", "x", "p")) -
 
 
 def frame_at(path: str | Path, time: float, fields: tuple[str, ...] = ("kind", "x", "p", "v", "rho")) -> dict:
-    """The frame whose time is nearest ``time``."""
-    best = None
+    """The frame whose time is nearest ``time`` (a note on stderr when
+    ``time`` lies outside the frames' span: the nearest is then an end)."""
+    best, span = None, [math.inf, -math.inf]
     for fr in frames(path, ("kind",)):
+        span = [min(span[0], fr["time"]), max(span[1], fr["time"])]
         if best is None or abs(fr["time"] - time) < abs(best["time"] - time):
             best = fr
     if best is None:
         fail(f"{path}: no frames in /frames")
+    if not span[0] - 1e-9 <= time <= span[1] + 1e-9:
+        print(f"{Path(sys.argv[0]).name}: note: t = {time:g} s is outside the frames (t = {span[0]:g} "
+              f"to {span[1]:g} s); using the nearest, t = {best['time']:g} s", file=sys.stderr)
     for fr in frames(path, fields):
         if fr["step"] == best["step"] and fr["time"] == best["time"]:
             return fr

@@ -26,7 +26,8 @@ from psph.physics.support import VISCOUS_DT_FACTOR, support_layers
 
 __all__ = ["SECTIONS", "BodyConfig", "Config", "DensityConfig", "FluidConfig", "GateConfig",
            "GuardConfig", "NumericsConfig", "OutputConfig", "ParallelConfig", "RunConfig",
-           "TankConfig", "MAX_FRAMES", "MAX_PARTICLES", "MAX_STEPS", "build_config", "is_whole_spacings",
+           "TankConfig", "MAX_FRAMES", "MAX_PARTICLES", "MAX_STEPS", "build_config", "check_sections",
+           "is_whole_spacings",
            "max_particles", "merge", "printable", "show", "unread_settings", "wall_layer_count"]
 
 
@@ -339,6 +340,22 @@ def merge(base: dict, extra: Mapping[str, Any]) -> dict:
     return out
 
 
+def check_sections(raw: Mapping[str, Any]) -> None:
+    """Check the sections of one layer of values (a case file, say) on their
+    own: unknown sections and keys, types and ranges, the errors a later
+    layer cannot mend (``case`` and the cross-checks are build_config's)."""
+    sections = {name: values for name, values in raw.items() if name != "case"}
+    _check_section_names(sections)
+    for name, values in sections.items():
+        _build_section(name, SECTIONS[name], values)
+
+
+def _check_section_names(raw: Mapping[str, Any]) -> None:
+    for name in raw:
+        if name not in SECTIONS:
+            raise ConfigError(f"unknown section [{_name(name)}]; allowed sections: {', '.join(SECTIONS)}")
+
+
 def build_config(raw: Mapping[str, Any], known_cases: tuple[str, ...]) -> Config:
     """Validate a nested dict of values into a :class:`Config`."""
     if not isinstance(raw, Mapping):
@@ -347,9 +364,7 @@ def build_config(raw: Mapping[str, Any], known_cases: tuple[str, ...]) -> Config
     case = raw.pop("case", None)
     if not isinstance(case, str) or case not in known_cases:
         raise ConfigError(f"case = {show(case)}: allowed values are {', '.join(map(repr, known_cases))}")
-    for name in raw:
-        if name not in SECTIONS:
-            raise ConfigError(f"unknown section [{_name(name)}]; allowed sections: {', '.join(SECTIONS)}")
+    _check_section_names(raw)
     sections = {name: _build_section(name, cls, raw.get(name, {})) for name, cls in SECTIONS.items()}
     cfg = Config(case=case, **sections)
     _check_consistency(cfg)

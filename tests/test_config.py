@@ -181,6 +181,26 @@ def test_case_file(tmp_path):
         cfg_of(str(f))
 
 
+@pytest.mark.parametrize("body, words", [
+    ("[numerics]\nkernal = 'cubic'\n", "unknown key numerics.kernal; allowed keys of [numerics]"),
+    ("[numerix]\ndx = 0.05\n", "unknown section [numerix]"),
+    ("[numerics]\ndx = 'fine'\n", "numerics.dx = 'fine': expected a number"),
+    ("[numerics]\ndx = -0.05\n", "numerics.dx = -0.05: must be > 0")])
+def test_an_error_in_a_case_file_names_the_file(tmp_path, body, words):
+    """The same typo in a --set names no file: the message says where it is."""
+    f = tmp_path / "c.toml"
+    f.write_text('case = "hydrostatic"\n' + body)
+    with pytest.raises(ConfigError) as err:
+        cfg_of(str(f))
+    assert str(err.value).startswith(f"case file {f}: {words}"), err.value
+
+
+def test_a_set_typo_names_no_file():
+    with pytest.raises(ConfigError) as err:
+        cfg_of("hydrostatic", "--set", "numerics.kernal=cubic")
+    assert str(err.value).startswith("unknown key numerics.kernal")
+
+
 @pytest.mark.parametrize("argv, words", [
     (["no_such_case"], ["unknown case", "dam_break"]),
     (["dam_break", "--set", "numerics.bogus=1"], ["numerics.bogus", "allowed keys"]),

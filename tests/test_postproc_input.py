@@ -237,3 +237,19 @@ def test_the_floating_body_study_refuses_a_run_short_of_its_table(tmp_path, end_
                         str(tmp_path / "study"), "--doc", str(doc)], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and not doc.exists() and "Traceback" not in p.stderr, p.stderr
     assert p.stderr.startswith(f"floating_body_study.py: error: {path}: ") and words in p.stderr, p.stderr
+
+
+def test_a_time_outside_the_frames_takes_the_nearest_with_a_note(tmp_path, capsys):
+    """--time past the run's end (or before its start) uses the last (first)
+    frame, as documented ("the nearest"), and says so on stderr; a time
+    inside the span is silent."""
+    path = result_like(tmp_path / "r.h5")
+    with h5py.File(path, "r+") as f:
+        for k, t in enumerate((0.0, 0.5, 1.0)):
+            g = f["frames"].create_group(f"{k:06d}")
+            g.attrs["time"], g.attrs["step"] = t, 10 * k
+            g["kind"] = [0]
+    assert frame_at(path, 0.7, ("kind",))["time"] == 0.5 and capsys.readouterr().err == ""
+    assert frame_at(path, 99.0, ("kind",))["time"] == 1.0
+    err = capsys.readouterr().err
+    assert "note: t = 99 s is outside the frames (t = 0 to 1 s); using the nearest, t = 1 s" in err
