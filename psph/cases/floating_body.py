@@ -39,8 +39,9 @@ def check(cfg: Config) -> None:
     x0, x1, y0, y1 = body_outline(cfg)
     t = cfg.tank
     if x0 <= 0 or x1 >= t.width or y0 <= 0 or y1 >= t.height:
-        raise ConfigError(f"the body [{x0:g}, {x1:g}] x [{y0:g}, {y1:g}] m must lie inside the tank "
-                          f"[0, {t.width:g}] x [0, {t.height:g}] m (body.x_centre, body.y_centre)")
+        raise ConfigError(f"the body [{x0:g}, {x1:g}] x [{y0:g}, {y1:g}] m must lie strictly inside the tank "
+                          f"(0, {t.width:g}) x (0, {t.height:g}) m, clear of its walls (psph has no "
+                          f"body-wall contact; body.x_centre, body.y_centre, body.width, body.height)")
     if min(cfg.body.width, cfg.body.height) < 4 * cfg.numerics.dx:
         raise ConfigError(f"numerics.dx = {cfg.numerics.dx}: the body must be at least 4 particles across")
     for key in ("width", "height"):
