@@ -35,7 +35,8 @@ if TYPE_CHECKING:  # the heavy imports stay out of the launcher
     from psph.runner import RunSummary
 
 T = TypeVar("T")
-WORKER_ERROR = "psph.bench: error: "  # how a worker reports a refused run, one line
+PROG = "psph.bench"
+WORKER_ERROR = f"{PROG}: error: "  # how a worker reports a refused run, one line
 
 
 def bench_config(dx: float, steps: int, overrides: Sequence[str] = ()) -> Config:
@@ -87,7 +88,7 @@ def _worker(args: argparse.Namespace) -> None:
 
     comm = Comm()
     # raised on every rank (say too many ranks for the strips): reported once
-    s = refuse_bad_input(WORKER_ERROR.split(":")[0], lambda: run_dam_break(comm, args.dx, args.steps, args.set),
+    s = refuse_bad_input(PROG, lambda: run_dam_break(comm, args.dx, args.steps, args.set),
                          report=comm.rank == 0)
     rss = comm.allgather(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)
     halo = comm.allgather(s.timings.get("domain_halo", 0.0) + s.timings.get("domain_migrate", 0.0))
@@ -175,11 +176,17 @@ def main(argv: list[str] | None = None) -> None:
         return
     if args.variant:
         variants = dict(_parse_variant(v) for v in args.variant)
-        refuse_bad_input("psph.bench", lambda: [bench_config(args.dx, args.steps, args.set + sets)
-                                                for sets in variants.values()])
+        refuse_bad_input(PROG, lambda: [bench_config(args.dx, args.steps, args.set + sets)
+                                        for sets in variants.values()])
         _compare_variants(args, variants)
         return
-    refuse_bad_input("psph.bench", lambda: bench_config(args.dx, args.steps, args.set))
+    refuse_bad_input(PROG, lambda: bench_config(args.dx, args.steps, args.set))
+    _compare_rank_counts(args)
+
+
+def _compare_rank_counts(args: argparse.Namespace) -> None:
+    """The table over ``--ranks``: each count compiled once (a fresh numba
+    cache), then ``--repeat`` interleaved cached runs, the median reported."""
     print(f"dam break, dx = {args.dx:g} m, {args.steps} steps (machine: {os.cpu_count()} cores); "
           f"median of {args.repeat} interleaved cached runs (min in brackets); speed-up against "
           f"{args.ranks[0]} rank(s)")
