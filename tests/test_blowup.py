@@ -29,10 +29,10 @@ CAUSES = {"nan": "a non-finite (NaN or inf) field",
 NO_HANG_TIMEOUT = 120
 
 
-def inject(cause, out):
+def inject(cause, out, case=("dam_break",)):
     cmd = ["mpirun", "-n", "2", "--oversubscribe", sys.executable,
            str(ROOT / "tests" / "inject_blowup.py"), cause, str(STEP),
-           "dam_break", "--max-steps", "60", "--out", str(out), "--quiet"]
+           *case, "--max-steps", "60", "--out", str(out), "--quiet"]
     try:
         return subprocess.run(cmd, capture_output=True, text=True, timeout=NO_HANG_TIMEOUT,
                               env=mpi_env(), cwd=str(ROOT))
@@ -54,10 +54,14 @@ def test_injected_blowup_stops_both_ranks(tmp_path, cause):
         assert "000000" in f["frames"]
 
 
-def test_last_good_state_is_the_state_before_the_failing_step(tmp_path):
-    res = inject("nan", tmp_path / "bad")
+@pytest.mark.parametrize("case", [("dam_break",), ("floating_body", "--dx", "0.05")])
+def test_last_good_state_is_the_state_before_the_failing_step(tmp_path, case):
+    """The dump equals the uninjected run's checkpoint at that step: the
+    particles and, for a floating body, the body's state (which once came
+    from the failing step: the last good state kept the bodies uncopied)."""
+    res = inject("nan", tmp_path / "bad", case)
     assert res.returncode == 3
-    ok = run_psph(["dam_break", "--max-steps", str(STEP - 1), "--out", str(tmp_path / "good"),
+    ok = run_psph([*case, "--max-steps", str(STEP - 1), "--out", str(tmp_path / "good"),
                    "--set", f"output.checkpoint_every={STEP - 1}", "--quiet"])
     assert ok.returncode == 0, ok.stderr
     with h5py.File(tmp_path / "bad" / "blowup.h5", "r") as dump, \
@@ -67,6 +71,13 @@ def test_last_good_state_is_the_state_before_the_failing_step(tmp_path):
         assert dump.attrs["time"] == good.attrs["time"] and dump.attrs["dt"] == good.attrs["dt"]
         for name in good["particles"]:
             assert np.array_equal(dump["particles"][name][()], good["particles"][name][()]), name
+        assert ("bodies" in good) == ("bodies" in dump)
+        if case[0] == "floating_body":
+            assert good["bodies"].shape[0] == 1
+        if "bodies" in good:
+            assert np.array_equal(dump["bodies"][()], good["bodies"][()])
+    if case[0] != "dam_break":
+        return
     with h5py.File(tmp_path / "good" / "result.h5", "r") as res, \
             h5py.File(tmp_path / "bad" / "blowup.h5", "r") as dump:
         last = res["frames"][sorted(res["frames"])[-1]]  # the good run's final frame, same step

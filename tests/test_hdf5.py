@@ -37,13 +37,14 @@ def test_resume_records_segments_also_in_a_file_without_them(tmp_path):
     """A restart renews config and n_ranks and appends [step, n_ranks] to
     segments; a file written before segments existed started at step 0 on
     its recorded n_ranks; a later restart from an earlier step replaces the
-    segments that began after it."""
+    segments that began after it, and one from the same step its own row
+    (a branch restarted from the checkpoint a continuation started from)."""
     path = tmp_path / "r.h5"
     w = ResultWriter(path, MPI.COMM_SELF, {"config": "old", "n_ranks": 3, "run_id": "R"})
     w.record("diagnostics", {"time": 0.0, "step": 0})
     w.close()
     for step, expect in ((20, [[0, 3], [20, 1]]), (40, [[0, 3], [20, 1], [40, 1]]),
-                         (30, [[0, 3], [20, 1], [30, 1]])):
+                         (30, [[0, 3], [20, 1], [30, 1]]), (30, [[0, 3], [20, 1], [30, 1]])):
         w = ResultWriter.resume(path, MPI.COMM_SELF, 0, {"diagnostics/time": 1, "diagnostics/step": 1},
                                 run_id="R", step=step, attrs={"config": f"at {step}", "n_ranks": 1})
         w.close()

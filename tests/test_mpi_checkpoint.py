@@ -50,3 +50,24 @@ def test_checkpoint_round_trip_with_an_empty_rank(comm, tmp_path_factory):
     order = np.argsort(everything.gid)
     for c, f in enumerate(ALL_FIELDS):
         assert np.array_equal(rows[:, c], getattr(everything, f)[order].astype(float)), f
+
+
+def test_adopting_slabs_balances_the_cuts_as_the_initial_distribution_does(comm):
+    """adopt (a restart's redistribution of gid slabs) cuts the strips from
+    the particles' global column weights: the cuts of distributing the whole
+    cloud, not the starting equal-width ones (a restart once ran unbalanced
+    until the first rebalance check)."""
+    rng = np.random.default_rng(5)
+    n = 600
+    x = 0.4 * rng.random(n) ** 3  # crowded at the left: the balanced cut is far left of the middle
+    everything = Particles.from_arrays(x=x, y=rng.uniform(0, 1.0, n), kind=np.zeros(n, np.int8),
+                                       gid=np.arange(n, dtype=np.int64))
+    lattice = Lattice.covering(0.0, 0.4, 0.0, 1.0, 0.02)
+    slab = everything.take(np.arange(n) % comm.size == comm.rank)  # as a checkpoint is read
+    dom = StripDomain(comm, lattice, 0.35, 0.1)
+    equal_width = dom.cuts.copy()
+    owned = dom.adopt(slab)
+    reference = StripDomain(comm, lattice, 0.35, 0.1)
+    reference.distribute(everything)
+    assert np.array_equal(dom.cuts, reference.cuts) and not np.array_equal(dom.cuts, equal_width)
+    assert comm.sum_int(np.array([owned.n]))[0] == n

@@ -18,6 +18,12 @@ def test_min_max_are_global(comm):
     assert comm.any(False) is False
 
 
+def test_ranks_on_this_node_counts_the_job_on_one_machine(comm):
+    """run/test's MPI pass runs every rank on this machine: the memory check
+    (check_memory) multiplies the per-rank estimate by this count."""
+    assert comm.ranks_on_this_node() == comm.size
+
+
 def test_exact_sum_independent_of_split(comm):
     """Terms with a huge dynamic range: naive summation depends on the order,
     fsum over the gathered terms does not."""

@@ -110,6 +110,12 @@ def test_xdmf_sidecar_points_into_the_file(runs):
             t = float(grid.find("Time").get("Value"))
             key = grid.get("Name").removeprefix("frame")
             assert f["frames"][key].attrs["time"] == t
+            # each field where its name says: the positions as geometry, every
+            # other dataset of the frame once, as an attribute of its own name
+            base = f"/frames/{key}"
+            assert grid.find("Geometry/DataItem").text == f"{runs[2].name}:{base}/x"
+            named = {a.get("Name"): a.find("DataItem").text.split(":")[1] for a in grid.iter("Attribute")}
+            assert named == {("velocity" if d == "v" else d): f"{base}/{d}" for d in f["frames"][key] if d != "x"}
 
 
 def test_gated_dam_break_is_rank_independent(tmp_path_factory):

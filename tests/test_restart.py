@@ -35,10 +35,12 @@ def uninterrupted(request, tmp_path_factory):
     return case, base, base / "ref" / "result.h5"
 
 
-@pytest.mark.parametrize("ranks_before, ranks_after", [(1, 2), (2, 1)])
+# (1, 3): the restart's redistribution sends rank 0's particles past rank 1
+# to rank 2 (domain.adopt's far moves), which 2 ranks never need
+@pytest.mark.parametrize("ranks_before, ranks_after", [(1, 2), (2, 1), (1, 3)])
 def test_restart_equals_the_uninterrupted_run(uninterrupted, ranks_before, ranks_after):
     case, base, reference = uninterrupted
-    first = base / f"first_{ranks_before}"
+    first = base / f"first_{ranks_before}_{ranks_after}"
     # stop at N/2 (max_steps), then continue to N from the checkpoint written at the stop
     psph_ok([case, "--max-steps", str(HALF), *CASES[case], "--out", str(first),
              "--set", f"output.checkpoint_every={HALF // 2}"], ranks=ranks_before)
@@ -75,6 +77,19 @@ def test_only_the_newest_checkpoints_are_kept(tmp_path):
     names = [p.name for p in list_checkpoints(out / "checkpoints")]
     assert names == ["step_00000040.h5", "step_00000050.h5"]
     assert not list((out / "checkpoints").glob("*.tmp"))
+
+
+def test_pruning_removes_the_temporary_file_of_a_killed_write(tmp_path):
+    """A checkpoint is written as step_N.h5.tmp and renamed when complete: a
+    kill in between leaves the .tmp, which the next pruning removes."""
+    from psph.io.checkpoint import prune_checkpoints
+
+    for step in (10, 20, 30):
+        (tmp_path / f"step_{step:08d}.h5").write_bytes(b"")
+    (tmp_path / "step_00000040.h5.tmp").write_bytes(b"")
+    (tmp_path / "notes.txt").write_text("not a checkpoint\n")
+    prune_checkpoints(tmp_path, 2)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt", "step_00000020.h5", "step_00000030.h5"]
 
 
 def restart_error(args, tmp_path):
@@ -154,6 +169,7 @@ def _replace_bodies(f, value):
     (lambda f: f.attrs.__setitem__("failed_step", 11), "is a blow-up dump"),
     (lambda f: _replace_bodies(f, None), "/bodies a dataset"),
     (lambda f: _replace_bodies(f, np.zeros((1, 9))), "holds 1 bodies; its case has 0"),
+    (lambda f: _replace_bodies(f, np.zeros((0, 8))), "/bodies has shape (0, 8), expected (n_bodies, 9)"),
     (_drop_series_lengths, "does not give the length of /diagnostics/"),  # once cut every record
 ])
 def test_checkpoint_with_damaged_contents_is_one_clean_error(tmp_path, edit, message):
@@ -353,11 +369,17 @@ def test_wall_clock_checkpoints(tmp_path):
                      ranks=2, timeout=600)
     assert first.returncode == 0, first.stderr[-3000:]
     loop_seconds = float(re.search(r"particles, ([0-9.]+) s wall", first.stdout).group(1))
+    interval = float(f"{loop_seconds / 12:.4g}")
     psph_ok(["hydrostatic", "--max-steps", "1500", "--out", str(out),
-             "--set", f"output.checkpoint_seconds={loop_seconds / 12:.4g}",
+             "--set", f"output.checkpoint_seconds={interval}",
              "--set", "output.checkpoint_keep=100"], ranks=2)
     steps = [int(p.stem.split("_")[1]) for p in list_checkpoints(out / "checkpoints")]
     assert len(steps) >= 3 and steps[-1] == 1500, steps  # several during the run, one at the end
+    # and no more than one per interval of this run's own wall time (+ the end's):
+    # a clock not reset at each checkpoint made one every step after the first
+    with h5py.File(out / "result.h5", "r") as f:
+        wall = float(f["diagnostics"]["wall_time"][-1])
+    assert len(steps) <= wall / interval + 2, (steps, wall, interval)
     middle = out / "checkpoints" / f"step_{steps[len(steps) // 2]:08d}.h5"
     again = tmp_path / "again"
     psph_ok(["--restart", str(middle), "--out", str(again)])

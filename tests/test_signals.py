@@ -19,7 +19,7 @@ from physics_runs import case_config
 from psph.errors import StopRequested
 from psph.parallel.comm import Comm
 from psph.runner import run_case
-from psph.stop import StopRequest
+from psph.stop import STOP_SIGNALS, StopRequest
 from psph.io.checkpoint import list_checkpoints
 from result_files import assert_same_results
 
@@ -97,6 +97,33 @@ def test_sigterm_at_random_moments_then_restart(reference, tmp_path):
             assert res.returncode == 0, res.stderr[-3000:]
         assert_same_results(result, out / "result.h5")
     assert stopped >= 3, "the signals came too late to interrupt the runs"
+
+
+def test_a_stop_signal_to_one_rank_stops_the_whole_job(reference, tmp_path):
+    """SIGTERM to one rank only (a user's kill of one pid): the ranks agree
+    on the stop over an Allreduce of their flags, so every rank checkpoints
+    the same step and the job exits 4; the run then continues to the
+    uninterrupted result.  Taking each rank's own flag (no reduction) hung
+    the job: the signalled rank stopped while the other went on to its next
+    collective."""
+    result, _ = reference
+    out = tmp_path / "one"
+    proc = launch(ARGS, out)
+    wait_for_first_step(proc)
+    os.kill(ranks_of(proc)[-1], signal.SIGTERM)
+    try:
+        _, stderr = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.terminate()  # mpirun takes its ranks down with it
+        _, stderr = proc.communicate(timeout=60)
+        pytest.fail(f"the job hung, still running 120 s after the signal\n{stderr[-3000:]}")
+    assert proc.returncode == 4, stderr[-3000:]
+    assert stderr.count("stopped by SIGTERM") + stderr.count("stopped by a signal on another rank") == 1, stderr
+    ckpt = re.search(r"--restart (\S+)", stderr).group(1)
+    assert list_checkpoints(out / "checkpoints") == [Path(ckpt)]
+    res = run_psph(["--restart", ckpt, "--quiet"], ranks=2, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert_same_results(result, out / "result.h5")
 
 
 @pytest.mark.parametrize("target, sig, launcher", [("mpirun", signal.SIGUSR1, "python -m psph"),
@@ -181,6 +208,23 @@ def test_a_signal_delivered_twice_is_one_stop_request():
                          timeout=60, cwd=str(ROOT))
     assert "stop requested by SIGUSR1" in res.stdout, res.stderr
     assert "NOT REACHED" not in res.stdout and res.returncode == -signal.SIGUSR1
+
+
+@pytest.mark.parametrize("ignore_after", [False, True])
+def test_the_stop_handlers_leave_as_asked(ignore_after):
+    """In the handlers' scope a stop signal is a request; after it, the
+    previous handlers are back, or with ignore_after (the CLI's exit, from
+    MPI_Finalize on) the stop signals are ignored.  Deterministic, unlike
+    the race in test_a_stop_signal_after_the_run_changes_nothing."""
+    before = {s: signal.getsignal(s) for s in STOP_SIGNALS}
+    try:
+        with StopRequest(ignore_after=ignore_after) as stop:
+            assert all(signal.getsignal(s) == stop._handle for s in STOP_SIGNALS)
+        after = {s: signal.getsignal(s) for s in STOP_SIGNALS}
+        assert after == ({s: signal.SIG_IGN for s in STOP_SIGNALS} if ignore_after else before)
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)
 
 
 class _AlreadyRequested(StopRequest):
