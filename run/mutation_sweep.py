@@ -106,6 +106,48 @@ MUTANTS = {
     "cfl_bound_removed": (
         "psph/config_schema.py", "cfl: float = _spec(0.25, gt=0, le=1.0,", "cfl: float = _spec(0.25, gt=0,",
         ["tests/test_config.py"]),
+    # 2026-12-20: survivors of a hunt over the parallel, output and restart
+    # layers (37 mutants, 16 not killed then), each with a test since
+    "stop_flags_not_reduced": (
+        "psph/runner.py", "flags = self.comm.max(np.array([float(stop.requested), float(wall_due)]))",
+        "flags = np.array([float(stop.requested), float(wall_due)])",
+        ["tests/test_signals.py::test_a_stop_signal_to_one_rank_stops_the_whole_job"]),
+    "end_record_written_twice": (
+        "psph/runner.py", "        if state.step % out.diagnostics_every != 0:\n            self.record(state)\n"
+        "        progress(state, force=True)",
+        "        if True:\n            self.record(state)\n        progress(state, force=True)",
+        ["tests/test_restart.py::test_restart_equals_the_uninterrupted_run"]),
+    "checkpoint_clock_not_reset": (
+        "psph/runner.py", "        self.schedule.last_checkpoint_wall = self.wall()\n", "",
+        ["tests/test_restart.py::test_wall_clock_checkpoints"]),
+    "wall_clock_not_restored": (
+        "psph/restart.py", "wall_offset=float(attrs[\"wall_seconds\"]),", "wall_offset=0.0,",
+        ["tests/test_restart.py::test_restart_equals_the_uninterrupted_run"]),
+    "far_moves_refused_on_restart": (
+        "psph/parallel/domain.py", "if problem is None and not allow_far and first_far >= 0:",
+        "if problem is None and first_far >= 0:",
+        ["tests/test_restart.py::test_restart_equals_the_uninterrupted_run"]),
+    "last_good_bodies_not_copied": (
+        "psph/restart.py", "[dataclasses.replace(b) for b in bodies])", "list(bodies))",
+        ["tests/test_blowup.py::test_last_good_state_is_the_state_before_the_failing_step"]),
+    "strip_narrower_than_halo": (
+        "psph/parallel/strips.py", "        lo = cuts[r - 1] + min_width\n", "        lo = cuts[r - 1] + min_width - 1\n",
+        ["tests/test_strips.py"]),
+    "segment_row_repeated": (
+        "psph/io/hdf5.py", "    kept = old[old[:, 0] < step]", "    kept = old[old[:, 0] <= step]",
+        ["tests/test_hdf5.py"]),
+    "killed_write_tmp_kept": (
+        "psph/io/checkpoint.py", "    for stale in d.glob(\"step_*.h5.tmp\"):\n        stale.unlink()\n", "",
+        ["tests/test_restart.py::test_pruning_removes_the_temporary_file_of_a_killed_write"]),
+    "xdmf_velocity_from_positions": (
+        "psph/io/xdmf.py", 'base + "/v"', 'base + "/x"',
+        ["tests/test_rank_independence.py::test_xdmf_sidecar_points_into_the_file"]),
+    "bodies_columns_unchecked": (
+        "psph/io/checkpoint.py", 'if len(f["bodies"].shape) != 2 or f["bodies"].shape[1] != 9:', "if False:",
+        ["tests/test_restart.py::test_checkpoint_with_damaged_contents_is_one_clean_error"]),
+    "stop_signals_not_ignored_after": (
+        "psph/stop.py", "            if self._ignore_after:", "            if False:",
+        ["tests/test_signals.py::test_the_stop_handlers_leave_as_asked"]),
 }
 
 
