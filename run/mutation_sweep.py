@@ -148,6 +148,45 @@ MUTANTS = {
     "stop_signals_not_ignored_after": (
         "psph/stop.py", "            if self._ignore_after:", "            if False:",
         ["tests/test_signals.py::test_the_stop_handlers_leave_as_asked"]),
+    # 2026-12-20: survivors of a hunt over the physics layer (61 mutants, 12
+    # real gaps then), each with a test since
+    "drift_with_the_old_velocity": (
+        "psph/physics/integrate.py", "y1[k] = y[k] + dt * vyk", "y1[k] = y[k] + dt * vy[k]",
+        ["tests/test_integrate.py"]),
+    "second_kick_without_density": (
+        "psph/physics/integrate.py", "        rho[k] += half * drho[k]\n        v2 = vx[k]", "        v2 = vx[k]",
+        ["tests/test_integrate.py"]),
+    "largest_acceleration_not_returned": (
+        "psph/physics/fluid.py", "    return amax2\n\n\n@njit", "    return 0.0\n\n\n@njit",
+        ["tests/test_fluid.py::test_rates_equal_the_formulas"]),
+    "delta_between_fluid_and_walls": (
+        "psph/physics/fluid.py", "if dcoef > 0.0 and ka == FLUID and kb == FLUID:", "if dcoef > 0.0:",
+        ["tests/test_fluid.py::test_wall_velocity_in_the_viscous_terms_equals_the_formulas"]),
+    "eos_gamma_always_7": (
+        "psph/physics/fluid.py", "rg = r ** gamma", "rg = r ** 7.0",
+        ["tests/test_fluid.py::test_eos_is_tait_for_any_gamma"]),
+    "wall_pressure_with_rho0": (
+        "psph/physics/boundary.py", "sry += rho[j] * dy * w", "sry += rho0 * dy * w",
+        ["tests/test_boundary.py::test_wall_pressure_equals_eq27_by_brute_force"]),
+    "wall_kernel_always_wendland": (
+        "psph/physics/boundary.py", "w = kernel_w(math.sqrt(r2), h, kernel)", "w = kernel_w(math.sqrt(r2), h, 0)",
+        ["tests/test_boundary.py::test_wall_pressure_equals_eq27_by_brute_force"]),
+    "dry_wall_keeps_its_density": (
+        "psph/physics/boundary.py", "            p[i] = 0.0\n            rho[i] = rho0\n", "            p[i] = 0.0\n",
+        ["tests/test_boundary.py::test_wall_pressure_equals_eq27_by_brute_force"]),
+    "body_kernel_always_wendland": (
+        "psph/physics/body.py", "f = kernel_dwdr_over_r(math.sqrt(r2), h, kernel)",
+        "f = kernel_dwdr_over_r(math.sqrt(r2), h, 0)",
+        ["tests/test_body.py::test_the_body_takes_the_reaction_of_the_fluid"]),
+    "body_body_pairs_loaded": (
+        "psph/physics/body.py", "                if kind[i] != FLUID:\n                    continue\n"
+        "                dx = x[i] - x[j]",
+        "                if kind[i] == 1:\n                    continue\n                dx = x[i] - x[j]",
+        ["tests/test_body.py::test_body_particles_take_load_from_the_fluid_only"]),
+    "guard_blind_to_a_nan_rate": (
+        "psph/physics/guard.py", "\n                and math.isfinite(ay[i]) and math.isfinite(drho[i])):",
+        "\n                and math.isfinite(ay[i])):",
+        ["tests/test_blowup.py::test_guard_kernel_names_the_first_unsound_particle"]),
 }
 
 

@@ -130,8 +130,10 @@ def guard(fixed=False, **changes):
 
 @pytest.mark.parametrize("changes, expected", [
     ({}, (-1, SOUND)),
-    ({"ay": (3, np.inf)}, (3, NOT_FINITE)),
-    ({"x": (1, np.nan)}, (1, NOT_FINITE)),
+    *[({field: (k % 5, value)}, (k % 5, NOT_FINITE))  # every field, of fluid and other kinds
+      for k, (field, value) in enumerate([("x", np.nan), ("y", -np.inf), ("vx", np.nan), ("vy", np.inf),
+                                          ("rho", np.nan), ("ax", -np.inf), ("ay", np.inf),
+                                          ("drho", np.nan)])],
     ({"y": (4, 1.0)}, (4, OUTSIDE_BOX)),        # the box is half-open [0, 1)
     ({"x": (0, -1e-9)}, (0, OUTSIDE_BOX)),
     ({"rho": (3, 699.9)}, (3, DENSITY_LOW)),

@@ -91,14 +91,16 @@ def test_a_fixed_body_does_not_move():
     assert s.acceleration(body, -9.81) == (0.0, 0.0, 0.0)
 
 
+@pytest.mark.parametrize("kernel", [0, 1])
 @pytest.mark.parametrize("wall_velocity", list(WALL_VELOCITIES))
 @pytest.mark.parametrize("form", list(PRESSURE_FORMS))
-def test_the_body_takes_the_reaction_of_the_fluid(form, wall_velocity):
+def test_the_body_takes_the_reaction_of_the_fluid(form, wall_velocity, kernel):
     """A jittered cloud, a third of it body particles, no gravity: the pair
     forces between fluid particles cancel, so sum_i m_i a_i over the fluid
     plus the force on the body particles (pressure, artificial and laminar
     viscosity, with each choice of the body particles' viscous velocity) is
-    zero to round-off (Newton's third law)."""
+    zero to round-off (Newton's third law), with either kernel (a body force
+    with the Wendland gradient whatever the kernel would pass with one only)."""
     owned, view, h = cloud_view(11, wall_fraction=1 / 3, boundary_kind=BODY)
     rng = np.random.default_rng(11)
     body = view.kind == BODY
@@ -109,9 +111,9 @@ def test_the_body_takes_the_reaction_of_the_fluid(form, wall_velocity):
     args = (view.x, view.y, view.vx, view.vy, view.rho, view.p, view.m, view.kind,
             view.cell, view.cell_start, view.ny, view.ncols, view.o0, view.o1)
     ax, ay, dr = (np.zeros(owned.n) for _ in range(3))
-    fluid_rates(*args, h, 0, 30.0, 0.1, 1e-3, 0.0, 0.0, PRESSURE_FORMS[form], 0.0, *wall, ax, ay, dr)
+    fluid_rates(*args, h, kernel, 30.0, 0.1, 1e-3, 0.0, 0.0, PRESSURE_FORMS[form], 0.0, *wall, ax, ay, dr)
     fx, fy = np.zeros(owned.n), np.zeros(owned.n)
-    body_particle_forces(*args, h, 0, 30.0, 0.1, 1e-3, PRESSURE_FORMS[form], *wall, fx, fy)
+    body_particle_forces(*args, h, kernel, 30.0, 0.1, 1e-3, PRESSURE_FORMS[form], *wall, fx, fy)
     fluid = owned.kind == FLUID
     assert np.all(fx[fluid] == 0.0) and np.all(ax[~fluid] == 0.0)
     on_fluid = (math.fsum(owned.m[fluid] * ax[fluid]), math.fsum(owned.m[fluid] * ay[fluid]))
@@ -120,3 +122,21 @@ def test_the_body_takes_the_reaction_of_the_fluid(form, wall_velocity):
     assert abs(on_body[0]) > 1e-3 * scale  # the body does carry a load
     assert abs(on_fluid[0] + on_body[0]) < 1e-12 * scale
     assert abs(on_fluid[1] + on_body[1]) < 1e-12 * scale
+
+
+def test_body_particles_take_load_from_the_fluid_only():
+    """A cloud of body particles alone (random velocities and pressures, a
+    laminar viscosity): no fluid, so no particle carries a load.  Pairs of
+    two body particles are internal to the rigid body; their pressure terms
+    cancel in the total, but their viscous terms would give a rotating body
+    a spurious torque and every particle a load."""
+    owned, view, h = cloud_view(12, wall_fraction=1.0, boundary_kind=BODY)
+    rng = np.random.default_rng(12)
+    assert np.all(view.kind == BODY)
+    view.p[:] = rng.uniform(0.0, 2000.0, view.n)
+    args = (view.x, view.y, view.vx, view.vy, view.rho, view.p, view.m, view.kind,
+            view.cell, view.cell_start, view.ny, view.ncols, view.o0, view.o1)
+    fx, fy = np.zeros(owned.n), np.zeros(owned.n)
+    body_particle_forces(*args, h, 0, 30.0, 0.1, 1e-3, PRESSURE_FORMS["monaghan"],
+                         WALL_VELOCITIES["rigid"], view.vx, view.vy, fx, fy)
+    assert np.all(fx == 0.0) and np.all(fy == 0.0)

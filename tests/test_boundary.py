@@ -140,6 +140,42 @@ def test_accelerating_wall_pressure_is_the_hydrostatic_field_of_its_frame(acc):
         assert np.all(p[dry] == 0.0) and np.all(rho[dry] == RHO0)
 
 
+@pytest.mark.parametrize("kernel", [0, 1])
+def test_wall_pressure_equals_eq27_by_brute_force(kernel):
+    """Eq. 27 term by term, all pairs in numpy, for a fluid that is not at
+    rest: densities 2% off rho0 and random pressures (the hydrostatic tests
+    above have rho_f = rho0, where rho_f and rho0 are the same), an
+    accelerating wall, either kernel.  The walls first hold stale values
+    (rho = 1234): a dry wall is reset to p = 0, rho = rho0 and a wet one
+    gets its EOS density.  Tolerance: the sums of ~30 terms of size at most
+    P (the largest |term|) each round to ~eps P, so 64 eps P bounds them."""
+    view, h = _still_water_view()
+    rng = np.random.default_rng(3)
+    fluid = np.flatnonzero(view.kind == FLUID)
+    view.rho[fluid] = RHO0 * (1.0 + rng.uniform(-0.02, 0.02, fluid.size))
+    view.p[fluid] = rng.uniform(0.0, 2000.0, fluid.size)
+    rho, p = view.rho.copy(), view.p.copy()
+    rho[view.kind != FLUID] = 1234.0
+    ax, ay = 1.5, -2.0
+    awx, awy = np.full(view.o1 - view.o0, ax), np.full(view.o1 - view.o0, ay)
+    zero = np.zeros(view.n)
+    extrapolate_boundary(view.x, view.y, rho, p, view.kind, view.cell, view.cell_start,
+                         view.ny, view.ncols, view.o0, view.o1, h, kernel, 0.0, -G, awx, awy,
+                         RHO0, B, 7.0, True, zero, zero, False, zero, zero)
+    wet, dry = _wet_walls(view, h)
+    dx = view.x[wet, None] - view.x[None, fluid]
+    dy = view.y[wet, None] - view.y[None, fluid]
+    r = np.hypot(dx, dy)
+    w = np.where(r < 2 * h, kernel_w_array(r, h, kernel), 0.0)
+    rf = view.rho[fluid][None, :]
+    exact = (w @ view.p[fluid] + (0.0 - ax) * np.sum(rf * dx * w, axis=1)
+             + (-G - ay) * np.sum(rf * dy * w, axis=1)) / w.sum(axis=1)
+    largest = np.max(np.abs(view.p[fluid])) + RHO0 * 1.02 * np.hypot(ax, G + ay) * 2 * h
+    np.testing.assert_allclose(p[wet], exact, rtol=0, atol=64 * np.finfo(float).eps * largest)
+    np.testing.assert_array_equal(rho[wet], [eos_density(v, RHO0, B, 7.0) for v in p[wet]])
+    assert dry.size and np.all(p[dry] == 0.0) and np.all(rho[dry] == RHO0)
+
+
 def _no_slip_velocity(view, h):
     wvx, wvy = view.vx.copy(), view.vy.copy()
     zero = np.zeros(view.n)

@@ -72,6 +72,28 @@ def test_upright_box(waterline, fill):
     assert r.gm == pytest.approx(gm, abs=1e-7)
 
 
+@pytest.mark.parametrize("fill", [0.25, 0.5, 0.7])
+def test_upright_wedge(fill):
+    """A triangle floating apex down (width W at the top, height H, CG at its
+    centroid): not wall-sided, its submerged area grows as the draft
+    squared, A(d) = W d^2 / (2 H), so the water level is found by iteration
+    (a box's linear area lands on the root in one step).  Closed form:
+    d = H sqrt(fill), B 2d/3 above the apex, and GM = KB + BM - KG with the
+    waterline width b = W d / H and BM = (b^3/12) / (b d/2) = b^2 / (6 d)."""
+    w, height = 2.0, 0.5
+    wedge = np.array([[0.0, 0.0], [0.5 * w, height], [-0.5 * w, height]])
+    kg = 2.0 * height / 3.0
+    mass = fill * RHO0 * 0.5 * w * height
+    r = floating_equilibrium(wedge, mass, [0.0, kg], rho0=RHO0, waterline=1.0)
+    d = height * math.sqrt(fill)
+    b = w * d / height
+    assert abs(r.theta) < 1e-12
+    assert r.draft == pytest.approx(d, abs=1e-12)
+    np.testing.assert_allclose(r.cg, [0.0, 1.0 - d + kg], atol=1e-12)
+    np.testing.assert_allclose(r.centre_of_buoyancy, [0.0, 1.0 - d / 3.0], atol=1e-12)
+    assert r.gm == pytest.approx(2.0 * d / 3.0 + b * b / (6.0 * d) - kg, abs=1e-7)
+
+
 @pytest.mark.parametrize("e", [0.02, 0.04, 0.08, -0.08])
 def test_wall_sided_box(e):
     """Box with the CG shifted by e from the centre line.

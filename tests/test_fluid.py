@@ -7,8 +7,21 @@ from psph.physics.fluid import (FLUID, PRESSURE_FORMS, WALL_RIGID, WALL_VELOCITI
                                 eos_pressure, fluid_rates)
 
 
-def test_eos_round_trip():
-    rho0, gamma, c0 = 1000.0, 7.0, 30.0
+@pytest.mark.parametrize("gamma", [1.0, 3.0, 7.0, 7.5])
+def test_eos_is_tait_for_any_gamma(gamma):
+    """p = B((rho/rho0)^gamma - 1): gamma = 7 by products (x^4 x^2 x), any
+    other gamma by pow(); both equal numpy's power to round-off."""
+    rho0, c0 = 1000.0, 30.0
+    b = c0**2 * rho0 / gamma
+    rho = np.linspace(0.97, 1.03, 61) * rho0
+    p = np.zeros_like(rho)
+    eos_pressure(rho, np.zeros(rho.size, np.int8), rho0, b, gamma, p)
+    np.testing.assert_allclose(p, b * ((rho / rho0) ** gamma - 1.0), rtol=1e-12, atol=1e-12 * b)
+
+
+@pytest.mark.parametrize("gamma", [7.0, 7.5])
+def test_eos_round_trip(gamma):
+    rho0, c0 = 1000.0, 30.0
     b = c0**2 * rho0 / gamma
     rho = np.linspace(0.97, 1.03, 61) * rho0
     p = np.zeros_like(rho)
@@ -76,37 +89,44 @@ def test_rates_equal_the_formulas(kernel, form, delta):
     viscosity) equals a direct all-pairs evaluation of the documented equations."""
     o, view, h = cloud_view(5)
     c0, alpha, nu = 30.0, 0.1, 1e-3
+    gx, gy = 0.3, -9.81  # gravity's x component too (the solver passes 0)
     ax, ay, dr = (np.zeros(o.n) for _ in range(3))
-    fluid_rates(view.x, view.y, view.vx, view.vy, view.rho, view.p, view.m, view.kind,
-                view.cell, view.cell_start, view.ny, view.ncols, view.o0, view.o1,
-                h, kernel, c0, alpha, nu, 0.0, -9.81, PRESSURE_FORMS[form], delta, WALL_RIGID,
-                view.vx, view.vy, ax, ay, dr)
+    amax2 = fluid_rates(view.x, view.y, view.vx, view.vy, view.rho, view.p, view.m, view.kind,
+                        view.cell, view.cell_start, view.ny, view.ncols, view.o0, view.o1,
+                        h, kernel, c0, alpha, nu, gx, gy, PRESSURE_FORMS[form], delta, WALL_RIGID,
+                        view.vx, view.vy, ax, ay, dr)
     ex, ey, er = _rates_by_formula(o.x, o.y, o.vx, o.vy, o.rho, view.p[view.o0:view.o1], o.m,
                                    o.kind, h, kernel, c0, alpha, nu, form, delta)
     scale = np.max(np.abs(np.concatenate([ex, ey])))
-    np.testing.assert_allclose(ax, ex, rtol=0, atol=1e-12 * scale)
-    np.testing.assert_allclose(ay, ey - 9.81, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(ax, ex + gx, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(ay, ey + gy, rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(dr, er, rtol=0, atol=1e-12 * np.max(np.abs(er)))
+    # the time step's force limit sqrt(h/|a|max) takes the returned largest |a|^2
+    assert amax2 == np.max(ax * ax + ay * ay)
 
 
+@pytest.mark.parametrize("delta", [0.0, 0.1])
 @pytest.mark.parametrize("wall_velocity", list(WALL_VELOCITIES))
-def test_wall_velocity_in_the_viscous_terms_equals_the_formulas(wall_velocity):
+def test_wall_velocity_in_the_viscous_terms_equals_the_formulas(wall_velocity, delta):
     """A cloud with 30% wall particles that move: the fluid particles' rates
     equal the formulas with, in the viscous terms of a fluid-wall pair, the
     wall's own velocity (rigid), any given no-slip velocity w_j (noslip:
-    v_i - w_j) or nothing (freeslip); continuity keeps the own velocity."""
+    v_i - w_j) or nothing (freeslip); continuity keeps the own velocity;
+    the delta-SPH diffusion acts between fluid particles only (the walls'
+    densities, 5% above the fluid's here, do not diffuse into it)."""
     o, view, h = cloud_view(5, wall_fraction=0.3)
     wall = view.kind != FLUID
     rng = np.random.default_rng(5)
     view.vx[wall], view.vy[wall] = rng.normal(0.0, 0.5, (2, np.count_nonzero(wall)))
     view.p[wall] = rng.uniform(0.0, 2000.0, np.count_nonzero(wall))
+    view.rho[wall] = 1050.0
     wvx, wvy = view.vx.copy(), view.vy.copy()
     wvx[wall], wvy[wall] = rng.normal(0.0, 1.0, (2, np.count_nonzero(wall)))
     c0, alpha, nu = 30.0, 0.1, 1e-3
     ax, ay, dr = (np.zeros(o.n) for _ in range(3))
     fluid_rates(view.x, view.y, view.vx, view.vy, view.rho, view.p, view.m, view.kind,
                 view.cell, view.cell_start, view.ny, view.ncols, view.o0, view.o1,
-                h, 0, c0, alpha, nu, 0.0, 0.0, PRESSURE_FORMS["monaghan"], 0.0,
+                h, 0, c0, alpha, nu, 0.0, 0.0, PRESSURE_FORMS["monaghan"], delta,
                 WALL_VELOCITIES[wall_velocity],
                 wvx, wvy, ax, ay, dr)
     sl = slice(view.o0, view.o1)
@@ -123,7 +143,7 @@ def test_wall_velocity_in_the_viscous_terms_equals_the_formulas(wall_velocity):
 
     ex, ey, er = _rates_by_formula(view.x[sl], view.y[sl], view.vx[sl], view.vy[sl],
                                    view.rho[sl], view.p[sl], view.m[sl], view.kind[sl], h, 0,
-                                   c0, alpha, nu, "monaghan", 0.0, viscous_dv)
+                                   c0, alpha, nu, "monaghan", delta, viscous_dv)
     fluid = view.kind[sl] == FLUID
     scale = np.max(np.abs(np.concatenate([ex[fluid], ey[fluid]])))
     np.testing.assert_allclose(ax[fluid], ex[fluid], rtol=0, atol=1e-12 * scale)
