@@ -61,10 +61,12 @@ def run_dam_break(comm: Comm, dx: float, steps: int,
     cfg = bench_config(dx, steps, overrides)
     tmp = tempfile.mkdtemp() if comm.rank == 0 else None
     out = Path(comm.bcast(tmp))  # one output folder for all ranks
-    s = run_case(cfg, comm, out, quiet=True)
-    comm.barrier()
-    if comm.rank == 0:
-        shutil.rmtree(out, ignore_errors=True)
+    try:  # a run refused on every rank (too many ranks) raises here: no folder left behind
+        s = run_case(cfg, comm, out, quiet=True)
+        comm.barrier()
+    finally:
+        if comm.rank == 0:
+            shutil.rmtree(out, ignore_errors=True)
     return s
 
 

@@ -6,7 +6,7 @@ import tomllib
 from pathlib import Path
 
 from psph import cases
-from psph.config import Config, build_config, check_sections, merge, printable, show
+from psph.config import Config, build_config, check_names, merge, printable, show
 from psph.config_text import parse_override, read_toml_file
 from psph.errors import ConfigError
 
@@ -25,8 +25,8 @@ def case_source(case_arg: str) -> tuple[str, dict]:
         if not isinstance(name, str) or name not in cases.names():
             raise ConfigError(f"case file {printable(str(path))}: case = {show(name)}: the top-level key "
                               f"'case' must name a built-in case ({', '.join(cases.names())})")
-        try:  # a typo in the file names the file (the same in a --set names no file)
-            check_sections(values)
+        try:  # a misspelt name in the file names the file (the same in a --set names no file)
+            check_names(values)
         except ConfigError as exc:
             raise ConfigError(f"case file {printable(str(path))}: {exc}") from None
         return name, values

@@ -16,7 +16,7 @@ import dataclasses
 import math
 import reprlib
 import sys
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 from psph.config_schema import (SECTIONS, BodyConfig, Config, DensityConfig, FluidConfig, GateConfig,
                                  GuardConfig, NumericsConfig, OutputConfig, ParallelConfig, RunConfig,
@@ -26,7 +26,7 @@ from psph.physics.support import VISCOUS_DT_FACTOR, support_layers
 
 __all__ = ["SECTIONS", "BodyConfig", "Config", "DensityConfig", "FluidConfig", "GateConfig",
            "GuardConfig", "NumericsConfig", "OutputConfig", "ParallelConfig", "RunConfig",
-           "TankConfig", "MAX_FRAMES", "MAX_PARTICLES", "MAX_STEPS", "build_config", "check_sections",
+           "TankConfig", "MAX_FRAMES", "MAX_PARTICLES", "MAX_STEPS", "build_config", "check_names",
            "is_whole_spacings",
            "max_particles", "merge", "printable", "show", "unread_settings", "wall_layer_count"]
 
@@ -105,8 +105,7 @@ def _build_section(name: str, cls: type, values: Mapping[str, Any]) -> Any:
     kwargs = {}
     for key, value in values.items():
         if key not in fields:
-            allowed = ", ".join(sorted(fields))
-            raise ConfigError(f"unknown key {name}.{_name(key)}; allowed keys of [{name}]: {allowed}")
+            raise _unknown_key(name, key, fields)
         kwargs[key] = _check_value(f"{name}.{key}", fields[key], value)
     return cls(**kwargs)
 
@@ -340,14 +339,24 @@ def merge(base: dict, extra: Mapping[str, Any]) -> dict:
     return out
 
 
-def check_sections(raw: Mapping[str, Any]) -> None:
-    """Check the sections of one layer of values (a case file, say) on their
-    own: unknown sections and keys, types and ranges, the errors a later
-    layer cannot mend (``case`` and the cross-checks are build_config's)."""
+def check_names(raw: Mapping[str, Any]) -> None:
+    """Check the section and key names of one layer of values (a case file,
+    say) on its own: an unknown name is an error no later layer can mend.
+    Values are left to build_config, which sees every layer: a later one
+    (``--set``, ``--dx``) may replace a bad value of an earlier one."""
     sections = {name: values for name, values in raw.items() if name != "case"}
     _check_section_names(sections)
     for name, values in sections.items():
-        _build_section(name, SECTIONS[name], values)
+        if isinstance(values, Mapping):  # not a table: a later layer may still give one
+            fields = {f.name for f in dataclasses.fields(SECTIONS[name])}
+            for key in values:
+                if key not in fields:
+                    raise _unknown_key(name, key, fields)
+
+
+def _unknown_key(section: str, key: Any, fields: Iterable[str]) -> ConfigError:
+    return ConfigError(f"unknown key {section}.{_name(key)}; allowed keys of [{section}]: "
+                       f"{', '.join(sorted(fields))}")
 
 
 def _check_section_names(raw: Mapping[str, Any]) -> None:

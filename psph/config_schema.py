@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+
 def _spec(default: Any, *, gt: float | None = None, ge: float | None = None,
           le: float | None = None, choices: tuple[str, ...] | None = None,
           doc: str = "") -> Any:

@@ -214,8 +214,9 @@ def _refuse_existing_result(result: Path, run_id: str) -> None:
         found = ""
     whose = ("output of this run continued from another checkpoint" if found == run_id else
              f"another run (run_id {found or 'none'}, the checkpoint's is {run_id})")
-    # continuing in place is advice only where that folder has this run's checkpoints
-    # (a branch continued into --out writes none; another run's are not this run's)
+    # continuing in place is advice only for this run's own output with its
+    # checkpoints beside it (a branch continued into --out has them only if it
+    # checkpointed; beside another run's result file they continue no output)
     checkpoints = result.parent / "checkpoints"
     own = found == run_id and bool(list_checkpoints(checkpoints))
     also = f", or continue from {checkpoints} in place" if own else ""

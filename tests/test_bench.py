@@ -41,6 +41,39 @@ def test_a_bad_config_is_one_line_and_exit_2_before_any_run(capsys, argv, words)
     assert len(captured.err.splitlines()) == 1
 
 
+def test_a_run_the_worker_refuses_is_its_one_line(capsys, monkeypatch):
+    """A refusal only the run can make (too many ranks for the strips) comes
+    from the worker under mpirun: the launcher passes on its one line and
+    exit code, not mpirun's whole output."""
+    import subprocess
+
+    import psph.bench as bench
+
+    line = f"{bench.WORKER_ERROR}40 ranks is too many for this domain: ... at most 8 rank(s)"
+    done = subprocess.CompletedProcess([], 2, stdout="", stderr=f"{line}\n---\nmpirun noise\n")
+    monkeypatch.setattr(bench.subprocess, "run", lambda *a, **k: done)
+    with pytest.raises(SystemExit) as stop:
+        bench._launch(40, 0.0365, 5, "/nonexistent", [])
+    assert stop.value.code == 2 and capsys.readouterr().err == line + "\n"
+
+
+def test_a_refused_benchmark_run_leaves_no_output_folder(tmp_path, monkeypatch, comm):
+    """run_dam_break's temporary folder goes also when the run is refused."""
+    import psph.bench as bench
+    import psph.runner
+    from psph.errors import DecompositionError
+
+    monkeypatch.setattr(bench.tempfile, "tempdir", str(tmp_path))
+
+    def refuse(*args, **kwargs):
+        raise DecompositionError("too many ranks")
+
+    monkeypatch.setattr(psph.runner, "run_case", refuse)
+    with pytest.raises(DecompositionError):
+        bench.run_dam_break(comm, 0.0365, 5)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_the_boundary_benchmark_refuses_a_bad_dx_before_any_run(capsys):
     from psph.bench_boundary import main as boundary_main
 

@@ -183,16 +183,25 @@ def test_case_file(tmp_path):
 
 @pytest.mark.parametrize("body, words", [
     ("[numerics]\nkernal = 'cubic'\n", "unknown key numerics.kernal; allowed keys of [numerics]"),
-    ("[numerix]\ndx = 0.05\n", "unknown section [numerix]"),
-    ("[numerics]\ndx = 'fine'\n", "numerics.dx = 'fine': expected a number"),
-    ("[numerics]\ndx = -0.05\n", "numerics.dx = -0.05: must be > 0")])
-def test_an_error_in_a_case_file_names_the_file(tmp_path, body, words):
-    """The same typo in a --set names no file: the message says where it is."""
+    ("[numerix]\ndx = 0.05\n", "unknown section [numerix]")])
+def test_a_misspelt_name_in_a_case_file_names_the_file(tmp_path, body, words):
+    """No later layer can mend a misspelt section or key, so the error says
+    where it is (the same name in a --set names no file)."""
     f = tmp_path / "c.toml"
     f.write_text('case = "hydrostatic"\n' + body)
     with pytest.raises(ConfigError) as err:
         cfg_of(str(f))
     assert str(err.value).startswith(f"case file {f}: {words}"), err.value
+
+
+def test_a_later_layer_mends_a_bad_value_of_a_case_file(tmp_path):
+    """Later layers win, also over a value the file alone would be refused
+    for; a bad value that stays is refused by its key."""
+    f = tmp_path / "c.toml"
+    f.write_text('case = "hydrostatic"\n[numerics]\ncfl = 2.0\n')
+    assert cfg_of(str(f), "--set", "numerics.cfl=0.3").numerics.cfl == 0.3
+    with pytest.raises(ConfigError, match=r"^numerics.cfl = 2.0: must be <= 1.0"):
+        cfg_of(str(f))
 
 
 def test_a_set_typo_names_no_file():

@@ -26,4 +26,7 @@ def test_each_mutant_applies_to_the_code_as_it_is(name):
     assert old != new
     assert (ROOT / file).read_text().count(old) == 1, f"{name} is stale: update its text or file"
     for test in tests:
-        assert (ROOT / test.split("::")[0]).is_file(), f"{name} runs {test}, which does not exist"
+        path, _, function = test.partition("::")
+        assert (ROOT / path).is_file(), f"{name} runs {test}, which does not exist"
+        # a renamed test would make pytest exit 4, which the sweep reports as not killed
+        assert not function or f"def {function}(" in (ROOT / path).read_text(), f"{name}: no {test}"

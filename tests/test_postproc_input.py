@@ -253,3 +253,54 @@ def test_a_time_outside_the_frames_takes_the_nearest_with_a_note(tmp_path, capsy
     assert frame_at(path, 99.0, ("kind",))["time"] == 1.0
     err = capsys.readouterr().err
     assert "note: t = 99 s is outside the frames (t = 0 to 1 s); using the nearest, t = 1 s" in err
+
+
+def study_run(folder, case, config, reached):
+    """A result-like file in ``folder`` whose config is ``config`` (TOML
+    text) and whose frames and diagnostics reach t = ``reached``, with one
+    fluid particle at the hydrostatic pressure."""
+    folder.mkdir(parents=True)
+    path = result_like(folder / "result.h5", case=case)
+    with h5py.File(path, "r+") as f:
+        f.attrs["config"] = f'case = "{case}"\n' + config
+        for k, t in enumerate((0.0, reached)):
+            g = f["frames"].create_group(f"{k:06d}")
+            g.attrs["time"], g.attrs["step"] = t, k
+            g["kind"], g["x"], g["p"] = [0], [[0.5, 0.5]], [4905.0]
+        d = f.create_group("diagnostics")
+        d["time"], d["volume"] = [0.0, reached], [1.0, 1.0]
+    return path
+
+
+HYDRO = ("[fluid]\nrho0 = 1000.0\ngravity = 9.81\n[tank]\nwater_depth = 1.0\n"
+         "[numerics]\ndx = {dx}\n[run]\nend_time = 4.0\n")
+DAM = ("[fluid]\ngravity = 9.81\n[tank]\nwater_width = 0.146\n[numerics]\ndx = 0.00365\n"
+       "[run]\nend_time = 0.52\n")
+
+
+def compare_density(study, doc):
+    return subprocess.run([sys.executable, str(ROOT / "postproc" / "compare_density.py"), str(study),
+                           "--doc", str(doc)], capture_output=True, text=True, timeout=120)
+
+
+def test_compare_density_refuses_runs_that_differ_in_a_heading_setting(tmp_path):
+    """Its heading gives the hydrostatic runs' dx: runs at two dx are not
+    one study (the heading would describe one of them)."""
+    study = tmp_path / "study"
+    study_run(study / "hydro_a", "hydrostatic", HYDRO.format(dx=0.025), 4.0)
+    study_run(study / "hydro_b", "hydrostatic", HYDRO.format(dx=0.02), 4.0)
+    study_run(study / "dam_x", "dam_break", DAM, 0.52)
+    p = compare_density(study, tmp_path / "doc.md")
+    assert p.returncode == 2 and not (tmp_path / "doc.md").exists(), p.stderr
+    assert "the study's runs differ in numerics.dx (hydro_a: 0.025, hydro_b: 0.02)" in p.stderr, p.stderr
+
+
+def test_compare_density_refuses_a_dam_break_run_short_of_its_end(tmp_path):
+    study = tmp_path / "study"
+    study_run(study / "hydro_a", "hydrostatic", HYDRO.format(dx=0.025), 4.0)
+    path = study_run(study / "dam_x", "dam_break", DAM, 0.3)
+    p = compare_density(study, tmp_path / "doc.md")
+    assert p.returncode == 2 and not (tmp_path / "doc.md").exists(), p.stderr
+    assert p.stderr.strip() == (f"compare_density.py: error: {path}: the run ends at t = 0.3 s, before "
+                                f"run.end_time = 0.52 s; the probe's noise and the front are taken over "
+                                f"the whole run"), p.stderr

@@ -188,14 +188,23 @@ def test_checkpoint_with_damaged_contents_is_one_clean_error(tmp_path, edit, mes
 
 
 def test_restart_never_touches_another_runs_result_file(tmp_path):
+    """Refused, the file untouched.  The refusal once also advised continuing
+    from that folder's checkpoints in place: it offers that only for this
+    run's own output, not beside another run's result file, with or
+    without checkpoints of this run there (here a copy of one)."""
     restart_error([], tmp_path)
     other = tmp_path / "other"
     psph_ok(["hydrostatic", "--max-steps", "5", "--out", str(other)])
     before = (other / "result.h5").read_bytes()
-    res = restart_error(["--restart", "CKPT", "--max-steps", "20", "--out", str(other)], tmp_path)
-    assert res.returncode == 2 and "holds another run" in res.stderr, res.stderr
-    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
-    assert (other / "result.h5").read_bytes() == before
+    for with_checkpoint in (False, True):
+        if with_checkpoint:
+            (other / "checkpoints").mkdir()
+            shutil.copy(tmp_path / "base" / "checkpoints" / "step_00000010.h5", other / "checkpoints")
+        res = restart_error(["--restart", "CKPT", "--max-steps", "20", "--out", str(other)], tmp_path)
+        assert res.returncode == 2 and "its result file holds another run" in res.stderr, res.stderr
+        assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+        assert res.stderr.strip().endswith("choose an empty --out folder") and "in place" not in res.stderr
+        assert (other / "result.h5").read_bytes() == before
 
 
 def test_restart_never_discards_output_that_later_checkpoints_continue(tmp_path):
@@ -276,19 +285,6 @@ def test_a_restart_into_a_folder_with_a_result_file_is_refused(tmp_path):
                     "--out", str(branch)], timeout=120)
     assert res.returncode == 2 and "in place" not in res.stderr, res.stderr
     assert res.stderr.strip().endswith("choose an empty --out folder")
-
-
-def test_a_restart_into_another_runs_folder_offers_no_in_place_continuation(tmp_path):
-    """--out holding another run's result file: the refusal once advised
-    continuing from that folder's checkpoints in place, which it has none
-    of (and which would be the other run's)."""
-    restart_error([], tmp_path)
-    other = tmp_path / "other"
-    psph_ok(["hydrostatic", "--max-steps", "5", "--out", str(other), "--set", "output.checkpoint_every=0"])
-    assert not (other / "checkpoints").exists()
-    res = restart_error(["--restart", "CKPT", "--max-steps", "20", "--out", str(other)], tmp_path)
-    assert res.returncode == 2 and "its result file holds another run" in res.stderr, res.stderr
-    assert res.stderr.strip().endswith("choose an empty --out folder") and "in place" not in res.stderr
 
 
 def test_an_end_time_on_the_frame_grid_up_to_round_off_continues_exactly(tmp_path):

@@ -115,7 +115,11 @@ def test_a_stop_signal_to_one_rank_stops_the_whole_job(reference, tmp_path):
         _, stderr = proc.communicate(timeout=120)
     except subprocess.TimeoutExpired:
         proc.terminate()  # mpirun takes its ranks down with it
-        _, stderr = proc.communicate(timeout=60)
+        try:
+            _, stderr = proc.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, stderr = proc.communicate()
         pytest.fail(f"the job hung, still running 120 s after the signal\n{stderr[-3000:]}")
     assert proc.returncode == 4, stderr[-3000:]
     assert stderr.count("stopped by SIGTERM") + stderr.count("stopped by a signal on another rank") == 1, stderr

@@ -41,7 +41,8 @@ def check(cfg: Config) -> None:
     if x0 <= 0 or x1 >= t.width or y0 <= 0 or y1 >= t.height:
         raise ConfigError(f"the body [{x0:g}, {x1:g}] x [{y0:g}, {y1:g}] m must lie strictly inside the tank "
                           f"(0, {t.width:g}) x (0, {t.height:g}) m, clear of its walls (psph has no "
-                          f"body-wall contact; body.x_centre, body.y_centre, body.width, body.height)")
+                          f"body-wall contact) and below their top (body.x_centre, body.y_centre, "
+                          f"body.width, body.height)")
     if min(cfg.body.width, cfg.body.height) < 4 * cfg.numerics.dx:
         raise ConfigError(f"numerics.dx = {cfg.numerics.dx}: the body must be at least 4 particles across")
     for key in ("width", "height"):
