@@ -10,8 +10,9 @@ file, after checking that the unmutated code passes those tests.  A
 mutant is *killed* when pytest reports failing tests (exit code
 1); any other outcome (passing, or the mutant breaking the import) is
 reported as such.  Exit code 0 when every mutant was killed, 1 otherwise.
-Uncommitted changes are not part of the sweep.  About 10 minutes on the
-2-core machine (numba recompiles each mutated kernel file).
+Uncommitted changes are not part of the sweep.  About 13 minutes on the
+2-core machine (numba recompiles each mutated kernel file; the one-rank
+SIGTERM mutant takes its test's 120 s hang timeout).
 
 A mutant whose text no longer occurs exactly once in the code (the code
 changed) is reported as "stale" and counts as not killed: update it.
