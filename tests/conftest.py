@@ -26,6 +26,34 @@ def mpi_env() -> dict[str, str]:
     return env
 
 
+def run_job(cmd: list[str], timeout: float, **kwargs) -> subprocess.CompletedProcess:
+    """subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+    **kwargs), in a session of its own, so that a job that hangs (or a
+    Ctrl-C of the test run) takes all of it down: mpirun puts each rank in
+    a process group of its own, and killing mpirun alone left its ranks
+    running (hung in a collective, using a core each) after the test had
+    failed."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, **kwargs)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        kill_job(proc)
+        out, err = proc.communicate()
+        raise subprocess.TimeoutExpired(cmd, timeout, output=out, stderr=err) from None
+    except BaseException:  # e.g. KeyboardInterrupt
+        kill_job(proc)
+        raise
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
+
+
+def kill_job(proc: subprocess.Popen) -> None:
+    """SIGKILL to every process of the session ``proc`` leads (started with
+    start_new_session=True): mpirun and its ranks."""
+    subprocess.run(["pkill", "-KILL", "-s", str(proc.pid)], check=False)
+    proc.kill()
+
+
 def run_psph(args: list[str], timeout: float = 300, ranks: int = 0,
              env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     """Run ``python -m psph ARGS`` (under ``mpirun -n ranks`` when ranks > 0),
@@ -36,14 +64,14 @@ def run_psph(args: list[str], timeout: float = 300, ranks: int = 0,
     if ranks:
         cmd = ["mpirun", "-n", str(ranks), "--oversubscribe", *cmd]
     with tempfile.TemporaryDirectory(prefix="psph-test-cwd-") as cwd:
-        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
-                              env=env or mpi_env(), cwd=cwd)
+        return run_job(cmd, timeout, env=env or mpi_env(), cwd=cwd)
 
 
 def stderr_of(exc: subprocess.TimeoutExpired) -> str:
     """What a job that hit its timeout wrote to stderr before it was killed
-    (bytes, or None), its last 3000 characters."""
-    return (exc.stderr or b"").decode(errors="replace")[-3000:]
+    (text, bytes or None), its last 3000 characters."""
+    err = exc.stderr or ""
+    return (err.decode(errors="replace") if isinstance(err, bytes) else err)[-3000:]
 
 
 @pytest.fixture(scope="session")

@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest import ROOT, mpi_env, run_psph, stderr_of
+from conftest import ROOT, mpi_env, run_job, run_psph, stderr_of
 from psph.physics.guard import (BODY_AT_WALL, DENSITY_HIGH, DENSITY_LOW, NOT_FINITE, OUTSIDE_BOX,
                                 SOUND, first_unphysical)
 
@@ -34,8 +34,7 @@ def inject(cause, out, case=("dam_break",)):
            str(ROOT / "tests" / "inject_blowup.py"), cause, str(STEP),
            *case, "--max-steps", "60", "--out", str(out), "--quiet"]
     try:
-        return subprocess.run(cmd, capture_output=True, text=True, timeout=NO_HANG_TIMEOUT,
-                              env=mpi_env(), cwd=str(ROOT))
+        return run_job(cmd, NO_HANG_TIMEOUT, env=mpi_env(), cwd=str(ROOT))
     except subprocess.TimeoutExpired as exc:
         pytest.fail(f"{cause}: the job hung, still running after {exc.timeout} s\n{stderr_of(exc)}")
 

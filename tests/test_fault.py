@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT, mpi_env, stderr_of
+from conftest import ROOT, mpi_env, run_job, stderr_of
 
 SCRIPT = r"""
 import time
@@ -35,9 +35,8 @@ NO_HANG_TIMEOUT = 60
 
 def test_exception_on_one_rank_ends_the_job():
     try:
-        res = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-c", SCRIPT],
-                             capture_output=True, text=True, timeout=NO_HANG_TIMEOUT, env=mpi_env(),
-                             cwd=str(ROOT))
+        res = run_job(["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-c", SCRIPT],
+                      NO_HANG_TIMEOUT, env=mpi_env(), cwd=str(ROOT))
     except subprocess.TimeoutExpired as exc:
         pytest.fail(f"the job hung: still running after {exc.timeout} s\n{stderr_of(exc)}")
     assert res.returncode != 0
@@ -46,23 +45,35 @@ def test_exception_on_one_rank_ends_the_job():
     assert "error on rank 1: ZeroDivisionError" in res.stderr
 
 
+def test_a_hung_job_is_killed_with_all_its_ranks():
+    """The tests' no-hang timeout (conftest.run_job) ends the whole job:
+    mpirun puts each rank in a process group of its own, so killing mpirun
+    alone once left hung ranks running after the test had failed."""
+    marker = "psph-test-hung-job-marker"
+    cmd = ["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-c",
+           f"import time; time.sleep(600)  # {marker}"]
+    with pytest.raises(subprocess.TimeoutExpired):
+        run_job(cmd, 5, env=mpi_env(), cwd=str(ROOT))
+    left = subprocess.run(["pgrep", "-f", marker], capture_output=True, text=True).stdout.split()
+    assert left == [], f"processes of the job still running: {left}"
+
+
 def test_bad_input_under_mpirun_is_one_clean_error(tmp_path):
     # no --out: run from tmp_path, so that a run which went ahead anyway
     # would write into tmp_path/out, not into the checkout
-    res = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-m", "psph",
-                          "dam_break", "--set", "numerics.cfl=2"],
-                         capture_output=True, text=True, timeout=60, env=mpi_env(), cwd=str(tmp_path))
+    res = run_job(["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-m", "psph",
+                   "dam_break", "--set", "numerics.cfl=2"], 60, env=mpi_env(), cwd=str(tmp_path))
     assert res.returncode == 2
     assert res.stderr.count("numerics.cfl = 2: must be <= 1.0") == 1, res.stderr
 
 
 def test_too_many_ranks_is_a_decomposition_error(tmp_path):
     # a tank 0.1 m wide with 4 wall layers a side: 4 lattice columns of 0.1 m
-    res = subprocess.run(["mpirun", "-n", "6", "--oversubscribe", sys.executable, "-m", "psph",
-                          "hydrostatic", "--dx", "0.025", "--set", "numerics.h_factor=2",
-                          "--set", "tank.width=0.1", "--set", "tank.water_width=0.1",
-                          "--set", "tank.water_depth=0.1", "--quiet", "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=120, env=mpi_env(), cwd=str(ROOT))
+    res = run_job(["mpirun", "-n", "6", "--oversubscribe", sys.executable, "-m", "psph",
+                   "hydrostatic", "--dx", "0.025", "--set", "numerics.h_factor=2",
+                   "--set", "tank.width=0.1", "--set", "tank.water_width=0.1",
+                   "--set", "tank.water_depth=0.1", "--quiet", "--out", str(tmp_path)],
+                  120, env=mpi_env(), cwd=str(ROOT))
     assert res.returncode == 2, res.stderr
     assert res.stderr.count("6 ranks is too many") == 1, res.stderr
     assert "allow at most 4 rank(s)" in res.stderr, res.stderr
@@ -72,9 +83,8 @@ def test_warm_up_compiles_every_kernel_a_run_uses(tmp_path):
     """Numba's cache is not safe for concurrent writers, so rank 0 compiles
     every kernel before the other ranks start (psph.physics.warmup): a
     2-rank run must not compile anything after that."""
-    res = subprocess.run(["mpirun", "-n", "2", "--oversubscribe", sys.executable,
-                          str(ROOT / "tests" / "warmup_probe.py"), str(tmp_path)],
-                         capture_output=True, text=True, timeout=600, env=mpi_env(), cwd=str(ROOT))
+    res = run_job(["mpirun", "-n", "2", "--oversubscribe", sys.executable,
+                   str(ROOT / "tests" / "warmup_probe.py"), str(tmp_path)], 600, env=mpi_env(), cwd=str(ROOT))
     assert "kernels checked" in res.stdout, res.stderr[-3000:]
     assert res.returncode == 0, res.stdout
 

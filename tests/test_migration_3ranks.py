@@ -4,10 +4,9 @@ failing rank's message; a move into the neighbouring strip is not.  The MPI
 pass of run/test uses 2 ranks, where the last strip is always the
 neighbour, so test_mpi_domain cannot reach this branch."""
 import json
-import subprocess
 import sys
 
-from conftest import ROOT, mpi_env
+from conftest import ROOT, mpi_env, run_job
 
 SCRIPT = r"""
 import json
@@ -72,9 +71,8 @@ def parse(stdout: str) -> tuple[list[dict[str, str]], dict[str, int]]:
 
 
 def test_skipping_a_strip_is_an_error_on_every_rank_of_three():
-    res = subprocess.run(["mpirun", "-n", "3", "--oversubscribe", sys.executable, "-c", SCRIPT],
-                         capture_output=True, text=True, timeout=TIMEOUT, env=mpi_env(),
-                         cwd=str(ROOT))
+    res = run_job(["mpirun", "-n", "3", "--oversubscribe", sys.executable, "-c", SCRIPT],
+                  TIMEOUT, env=mpi_env(), cwd=str(ROOT))
     assert res.returncode == 0, res.stderr[-3000:]
     outcomes, moved = parse(res.stdout)
     assert len(outcomes) == 3

@@ -14,7 +14,7 @@ from pathlib import Path
 import h5py
 import pytest
 
-from conftest import ROOT, mpi_env, run_psph
+from conftest import ROOT, kill_job, mpi_env, run_job, run_psph
 from physics_runs import case_config
 from psph.errors import StopRequested
 from psph.parallel.comm import Comm
@@ -31,11 +31,28 @@ LAUNCHERS = {"python -m psph": [sys.executable, "-m", "psph"],
              "psph script": [str(Path(sys.executable).parent / "psph")]}
 
 
+LAUNCHED: list[subprocess.Popen] = []
+
+
+@pytest.fixture(autouse=True)
+def no_job_left_behind():
+    """A job a failed test leaves running (a hang) is killed with all its
+    ranks (conftest.kill_job), not left to take the cores."""
+    yield
+    while LAUNCHED:
+        proc = LAUNCHED.pop()
+        if proc.poll() is None:
+            kill_job(proc)
+            proc.communicate()
+
+
 def launch(args, out, env=None, launcher="python -m psph"):
     cmd = ["mpirun", "-n", "2", "--oversubscribe", *LAUNCHERS[launcher], *args,
            "--out", str(out)]
-    return subprocess.Popen(cmd, cwd=str(ROOT), env=env or mpi_env(), text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(cmd, cwd=str(ROOT), env=env or mpi_env(), text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    LAUNCHED.append(proc)
+    return proc
 
 
 def wait_for_first_step(proc):
@@ -114,12 +131,8 @@ def test_a_stop_signal_to_one_rank_stops_the_whole_job(reference, tmp_path):
     try:
         _, stderr = proc.communicate(timeout=120)
     except subprocess.TimeoutExpired:
-        proc.terminate()  # mpirun takes its ranks down with it
-        try:
-            _, stderr = proc.communicate(timeout=60)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            _, stderr = proc.communicate()
+        kill_job(proc)
+        _, stderr = proc.communicate()
         pytest.fail(f"the job hung, still running 120 s after the signal\n{stderr[-3000:]}")
     assert proc.returncode == 4, stderr[-3000:]
     assert stderr.count("stopped by SIGTERM") + stderr.count("stopped by a signal on another rank") == 1, stderr
@@ -287,8 +300,7 @@ def test_an_interrupt_on_one_rank_ends_the_whole_job(tmp_path):
     cmd = ["mpirun", "-n", "2", "--oversubscribe", sys.executable, "-c", INTERRUPT_ON_RANK_1,
            "hydrostatic", "--max-steps", "50", "--quiet", "--out", str(tmp_path)]
     try:
-        res = subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=mpi_env(),
-                             cwd=str(tmp_path))
+        res = run_job(cmd, 120, env=mpi_env(), cwd=str(tmp_path))
     except subprocess.TimeoutExpired as exc:
         pytest.fail(f"the job hung: still running after {exc.timeout} s")
     assert res.returncode == 130, res.stderr[-3000:]
