@@ -141,22 +141,11 @@ def test_compare_density_refuses_a_hydrostatic_run_without_its_last_second(tmp_p
     second: a run stopped early (here at t = 0 or 3.5 s of a 4 s run: no
     frame, or part of that second) is one line and exit 2, the document
     left alone."""
-    run = tmp_path / "study" / "hydro_short"
-    run.mkdir(parents=True)
-    path = result_like(run / "result.h5", case="hydrostatic")
-    (tmp_path / "study" / "dam_x").mkdir()
-    result_like(tmp_path / "study" / "dam_x" / "result.h5", case="dam_break")
-    with h5py.File(path, "r+") as f:
-        f.attrs["config"] = ('case = "hydrostatic"\n[fluid]\nrho0 = 1000.0\ngravity = 9.81\n'
-                             '[tank]\nwater_depth = 1.0\n[numerics]\ndx = 0.025\n[run]\nend_time = 4.0\n')
-        for k, t in enumerate(sorted({0.0, reached})):
-            g = f["frames"].create_group(f"{k:06d}")
-            g.attrs["time"], g.attrs["step"] = t, k
-            g["kind"], g["x"], g["p"] = [0], [[0.5, 0.5]], [4905.0]
-        f.create_group("diagnostics")["time"] = sorted({0.0, reached})
+    study = tmp_path / "study"
+    path = study_run(study / "hydro_short", "hydrostatic", HYDRO.format(dx=0.025), reached)
+    study_run(study / "dam_x", "dam_break", DAM, 0.52)
     doc = tmp_path / "doc.md"
-    p = subprocess.run([sys.executable, str(ROOT / "postproc" / "compare_density.py"), str(tmp_path / "study"),
-                        "--doc", str(doc)], capture_output=True, text=True, timeout=120)
+    p = compare_density(study, doc)
     assert p.returncode == 2 and not doc.exists() and "Traceback" not in p.stderr, p.stderr
     assert p.stderr.strip() == (f"compare_density.py: error: {path}: the run ends at t = {reached:g} s, "
                                 f"before run.end_time = 4 s; the errors are taken over its last second")
