@@ -11,7 +11,7 @@ import re
 import sys
 from pathlib import Path
 
-from psph.errors import ConfigError, PsphError, StopRequested
+from psph.errors import ConfigError, LaunchError, PsphError, StopRequested
 from psph.parallel.environment import set_mpi_io_defaults
 from psph.stop import StopRequest
 
@@ -170,7 +170,11 @@ def main(argv: list[str] | None = None, *, exiting: bool = False) -> int:
     with StopRequest(ignore_after=exiting) as stop:
         from psph.parallel.comm import Comm  # mpi4py's import runs MPI_Init (~0.5 s)
 
-        comm = Comm()
+        try:
+            comm = Comm()
+        except LaunchError as exc:  # raised in every process, each a world of its own
+            sys.stderr.write(f"psph: error: {exc}\n")
+            return exc.exit_code
         try:
             code = _run(argv, comm, stop)
         except PsphError as exc:

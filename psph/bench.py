@@ -88,7 +88,7 @@ def refuse_bad_input(prog: str, check: Callable[[], T], report: bool = True) -> 
 def _worker(args: argparse.Namespace) -> None:
     from psph.parallel.comm import Comm
 
-    comm = Comm()
+    comm = refuse_bad_input(PROG, Comm)  # MPI's world not the launcher's (every process)
     # raised on every rank (say too many ranks for the strips): reported once
     s = refuse_bad_input(PROG, lambda: run_dam_break(comm, args.dx, args.steps, args.set),
                          report=comm.rank == 0)

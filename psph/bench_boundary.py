@@ -85,7 +85,7 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     configs = refuse_bad_input("psph.bench_boundary",
                                lambda: [tank_config(args.dx, w, d) for w, d in TANKS])
-    warm_up(Comm())
+    warm_up(refuse_bad_input("psph.bench_boundary", Comm))  # MPI's world not the launcher's
     best: dict[int, tuple[int, int, float]] = {}
     for _ in range(args.rounds):
         for k, cfg in enumerate(configs):

@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> None:
 
     record: list[float] = []
     solver.fluid_rates = _timed_fluid_pass(record)
-    comm = Comm()
+    comm = refuse_bad_input("psph.bench_sync", Comm)  # MPI's world not the launcher's
     if args.cores:
         os.sched_setaffinity(0, {args.cores[comm.rank % len(args.cores)]})
     # the same check on every rank; rank 0 reports it (a bad --dx, too many ranks)

@@ -41,6 +41,13 @@ class BlowUpError(PsphError):
     exit_code = 3
 
 
+class LaunchError(PsphError):
+    """The processes were started in a way psph cannot run in (MPI's world
+    is not the one the launcher started)."""
+
+    exit_code = 1
+
+
 class OutputError(PsphError):
     """The result file cannot be written or read as expected."""
 

@@ -21,18 +21,25 @@ import numpy as np
 from mpi4py import MPI
 
 from psph.errors import PsphError
+from psph.parallel.environment import check_world_size
 from psph.physics.summation import column_partials
 
 T = TypeVar("T")
 
 
 class Comm:
-    """A thin wrapper of an mpi4py intracommunicator."""
+    """A thin wrapper of an mpi4py intracommunicator.
+
+    Without ``mpi_comm``, MPI's world, once checked against the number of
+    processes the launcher started (LaunchError: see
+    :func:`psph.parallel.environment.check_world_size`)."""
 
     def __init__(self, mpi_comm: MPI.Intracomm | None = None) -> None:
         self.mpi = mpi_comm if mpi_comm is not None else MPI.COMM_WORLD
         self.rank: int = self.mpi.Get_rank()
         self.size: int = self.mpi.Get_size()
+        if mpi_comm is None:
+            check_world_size(self.size, MPI.Get_library_version())
         self.left: int = self.rank - 1 if self.rank > 0 else MPI.PROC_NULL
         self.right: int = self.rank + 1 if self.rank < self.size - 1 else MPI.PROC_NULL
 
