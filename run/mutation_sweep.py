@@ -188,6 +188,28 @@ MUTANTS = {
         "psph/physics/guard.py", "\n                and math.isfinite(ay[i]) and math.isfinite(drho[i])):",
         "\n                and math.isfinite(ay[i])):",
         ["tests/test_blowup.py::test_guard_kernel_names_the_first_unsound_particle"]),
+    # what the cases build, and the figures the postproc scripts report
+    "body_gids_from_zero": (
+        "psph/cases/geometry.py", "gid=np.arange(first_gid, first_gid + n)", "gid=np.arange(n)",
+        ["tests/test_geometry.py::test_built_gids_are_dense_and_unique"]),
+    "initial_density_for_gamma_7": (
+        "psph/cases/geometry.py", "** (1.0 / f.gamma)", "** (1.0 / 7.0)",
+        ["tests/test_geometry.py::test_the_initial_pressure_is_the_exact_hydrostatic_one"]),
+    "hydrostatic_water_fills_the_tank": (
+        "psph/cases/hydrostatic.py", "(0.0, cfg.tank.water_width)", "(0.0, cfg.tank.width)",
+        ["tests/test_geometry.py::test_the_hydrostatic_water_block_has_the_configured_width"]),
+    "front_deviation_signed": (
+        "postproc/dam_break.py", "dev = np.abs(np.interp(rt[keep], T, X) - rx[keep])",
+        "dev = np.interp(rt[keep], T, X) - rx[keep]",
+        ["tests/test_postproc_figures.py::test_max_deviation_of_a_lagging_front"]),
+    "hydrostatic_error_not_over_H": (
+        "postproc/hydrostatic.py", "e = (p - rho0 * g * (H - y)) / (rho0 * g * H)",
+        "e = (p - rho0 * g * (H - y)) / (rho0 * g)",
+        ["tests/test_postproc_figures.py::test_hydrostatic_error_norms"]),
+    "study_table_columns_swapped": (
+        "postproc/floating_body_study.py", "| {errors(at10)} | {errors(end)} |",
+        "| {errors(end)} | {errors(at10)} |",
+        ["tests/test_postproc_figures.py::test_floating_body_study_table"]),
 }
 
 

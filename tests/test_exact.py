@@ -238,3 +238,23 @@ def test_bad_input(polygon, mass, cg, match):
 def test_bad_density():
     with pytest.raises(ConfigError, match="rho0"):
         floating_equilibrium(SQ, 100.0, [0.5, 0.5], rho0=0.0)
+
+
+SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])  # G at (0.6, 0.45): heels
+
+
+def test_the_branch_nearest_theta0_is_found_a_turn_on():
+    """theta is in [theta0 - pi, theta0 + pi]: one turn on, the same
+    equilibrium plus 2 pi."""
+    ref = floating_equilibrium(SQUARE, 300.0, [0.6, 0.45])
+    turned = floating_equilibrium(SQUARE, 300.0, [0.6, 0.45], theta0=2 * math.pi)
+    assert turned.theta == pytest.approx(ref.theta + 2 * math.pi, abs=1e-12)
+
+
+def test_heeled_state_takes_the_waterline():
+    """A waterline at y = 1 lifts the floating state by 1, nothing else."""
+    at_0 = heeled_state(SQUARE, 300.0, [0.6, 0.45], 0.3)
+    at_1 = heeled_state(SQUARE, 300.0, [0.6, 0.45], 0.3, waterline=1.0)
+    np.testing.assert_allclose(at_1.cg, at_0.cg + [0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(at_1.polygon, at_0.polygon + [0.0, 1.0], atol=1e-12)
+    assert at_1.draft == pytest.approx(at_0.draft, abs=1e-12)

@@ -7,6 +7,7 @@ import pytest
 from physics_runs import case_config, run
 from psph import cases
 from psph.cases.dam_break import gate_outline
+from psph.cases.geometry import wall_layers
 from psph.errors import ConfigError
 from psph.io.hdf5 import read_series
 from psph.physics.fluid import BODY, FLUID
@@ -102,3 +103,39 @@ def test_a_gate_that_would_leave_the_domain_is_refused():
 def test_without_a_gate_there_is_no_body():
     setup = cases.get("dam_break").build(case_config("dam_break"))
     assert setup.bodies == () and not np.any(setup.particles.kind == BODY)
+
+
+def test_the_gate_is_one_thickness_above_the_water_and_its_cg_is_its_centroid():
+    """The plate is as thick as the walls and reaches one thickness above
+    the water; its body state (the reported /bodies position) is the mean
+    of its particles."""
+    cfg = case_config("dam_break", gate={"speed": SPEED})
+    setup = cases.get("dam_break").build(cfg)
+    x0, x1, y0, y1 = gate_outline(cfg)
+    assert x1 - x0 == pytest.approx(wall_layers(cfg) * cfg.numerics.dx)
+    assert y1 - cfg.tank.water_depth == pytest.approx(x1 - x0)
+    gate = setup.particles.kind == BODY
+    _, state = setup.bodies[0]
+    assert state.x == pytest.approx(setup.particles.x[gate].mean(), abs=1e-12)
+    assert state.y == pytest.approx(setup.particles.y[gate].mean(), abs=1e-12)
+
+
+def test_a_gate_may_rise_above_the_walls_but_not_out_of_the_domain():
+    """The cell lattice reaches twice the walls' height: a gate ending at
+    1.5 times their height is accepted, one ending past the lattice is not."""
+    cfg = case_config("dam_break")
+    top, height, end = gate_outline(cfg)[3], cfg.tank.height, cfg.run.end_time
+    cases.get("dam_break").build(case_config("dam_break", gate={"speed": (1.5 * height - top) / end}))
+    too_fast = 1.01 * (2.0 * height - top) / end
+    with pytest.raises(ConfigError, match="above the domain"):
+        cases.get("dam_break").build(case_config("dam_break", gate={"speed": too_fast}))
+
+
+def test_the_front_of_a_gated_column_starts_at_the_column(lifted):
+    """postproc/dam_break.py measures the water's front, not the plate's:
+    X = 1 at T = 0."""
+    from dam_break import surge_front
+
+    _, result = lifted
+    T, X = surge_front(result)
+    assert T[0] == 0.0 and X[0] == pytest.approx(1.0, abs=1e-12)

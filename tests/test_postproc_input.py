@@ -293,3 +293,15 @@ def test_compare_density_refuses_a_dam_break_run_short_of_its_end(tmp_path):
     assert p.stderr.strip() == (f"compare_density.py: error: {path}: the run ends at t = 0.3 s, before "
                                 f"run.end_time = 0.52 s; the probe's noise and the front are taken over "
                                 f"the whole run"), p.stderr
+
+
+def test_snapshot_bad_input_is_one_line_exit_2(tmp_path):
+    """snapshot.py checks --time (nan took the first frame) and the file
+    (a missing one was a traceback) as the other scripts do."""
+    path = result_like(tmp_path / "r.h5")
+    for args, words in [([str(path), "--time", "nan", "--png", str(tmp_path / "s.png")], "--time = nan"),
+                        ([str(tmp_path / "none.h5"), "--time", "0"], "no such file")]:
+        p = subprocess.run([sys.executable, str(ROOT / "postproc" / "snapshot.py"), *args],
+                           capture_output=True, text=True, timeout=120)
+        assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
+        assert len(p.stderr.strip().splitlines()) == 1 and words in p.stderr, p.stderr
