@@ -62,7 +62,9 @@ def hydro_metrics(path: Path) -> dict:
 
 
 def probe_history(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """(T, p) at the probe: Shepard (kernel-weighted) mean of fluid pressures."""
+    """(T, p) at the probe: Shepard (kernel-weighted) mean of fluid pressures,
+    with Wendland C2 weights for every run (one instrument for all of them,
+    whichever kernel a run used)."""
     cfg = read_config(path)
     a, g, W = cfg["tank"]["water_width"], cfg["fluid"]["gravity"], cfg["tank"]["width"]
     h = cfg["numerics"]["h_factor"] * cfg["numerics"]["dx"]
@@ -135,7 +137,8 @@ def main() -> None:
             lines.append(f"| {label} | {m['rms']:.4f} | {m['max']:.4f} | {m['volume_drift']:+.2e} |")
     fig, ax = plt.subplots(figsize=(6, 4))
     rows = ["", f"## Dam break (dx = a/{dam_a_over_dx}, to T = {dam_end_T:g})", "",
-            f"Probe on the right wall at y = {PROBE_Y_OVER_A} a (kernel mean of fluid pressures within 2h);"
+            f"Probe on the right wall at y = {PROBE_Y_OVER_A} a (Wendland C2 kernel mean of fluid pressures "
+            "within 2h, whatever the run's kernel);"
             " noise = RMS of the probe signal minus its 5-frame running mean, after the impact (T >= 2.8).", "",
             "| run | probe noise [Pa] | max front deviation T <= 2.7 [a] | volume drift |",
             "|---|---|---|---|"]
