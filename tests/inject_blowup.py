@@ -3,9 +3,10 @@
     mpirun -n 2 python tests/inject_blowup.py CAUSE STEP psph-arguments...
 
 CAUSE is nan (a NaN velocity), density (a fluid density of 2 rho0),
-outside (a particle moved out of the domain box) or dt (a particle at
-1e5 m/s, which collapses the time step).  It is applied to rank 1's first
-fluid particle just before the blow-up guard of step STEP looks at the state.
+low (a fluid density of rho0 / 2), outside (a particle moved out of the
+domain box) or dt (a particle at 1e5 m/s, which collapses the time step).
+It is applied to rank 1's first fluid particle just before the blow-up
+guard of step STEP looks at the state.
 """
 import sys
 
@@ -32,6 +33,8 @@ def main() -> int:
                 owned.vy[k] = np.nan
             elif cause == "density":
                 owned.rho[k] = 2.0 * prm.rho0
+            elif cause == "low":
+                owned.rho[k] = 0.5 * prm.rho0
             elif cause == "outside":
                 owned.x[k] = prm.box[1] + 1.0
             elif cause == "dt":

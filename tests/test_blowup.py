@@ -10,12 +10,14 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, mpi_env, run_job, run_psph, stderr_of
+from psph.config import FluidConfig, GuardConfig
 from psph.physics.guard import (BODY_AT_WALL, DENSITY_HIGH, DENSITY_LOW, NOT_FINITE, OUTSIDE_BOX,
                                 SOUND, first_unphysical)
 
 STEP = 20
 CAUSES = {"nan": "a non-finite (NaN or inf) field",
           "density": "the fluid density rose above the guard band",
+          "low": "the fluid density fell below the guard band",
           "outside": "a particle left the domain box",
           "dt": "the time step collapsed"}
 
@@ -46,6 +48,9 @@ def test_injected_blowup_stops_both_ranks(tmp_path, cause):
     assert res.stderr.count(CAUSES[cause]) == 1, res.stderr
     assert res.stderr.count(f"blow-up in step {STEP}:") == 1, res.stderr
     assert "particle gid" in res.stderr and "x = " in res.stderr
+    if cause in ("density", "low"):  # the band in kg/m3: the guard's fractions of rho0
+        g, rho0 = GuardConfig(), FluidConfig().rho0
+        assert f"(guard band {g.density_min * rho0:.6g} to {g.density_max * rho0:.6g})" in res.stderr
     if cause == "dt":  # the injected particle is the one that set the step
         assert "fastest: particle gid" in res.stderr and "|v| = 1.000e+05 m/s" in res.stderr
     assert "Traceback" not in res.stderr
@@ -178,3 +183,67 @@ def test_a_body_particle_leaving_the_domain_names_its_body(tmp_path):
                     "--quiet", "--out", str(tmp_path)], timeout=300)
     assert res.returncode == 3, res.stderr[-3000:]
     assert res.stderr.count("(of body 0) left the domain at") == 1, res.stderr
+
+
+def test_a_floating_body_that_reaches_the_right_wall_is_a_blowup(tmp_path):
+    """The mirror image of the left wall's case above (the body as far from
+    the right wall, its CG shifted to the right): it stops when a body
+    particle comes within half a spacing of the right wall's inner face
+    x = tank.width, exit 3, with the last good state written."""
+    import re
+
+    width, dx = 3.0, 0.05  # floating_body's tank width (its DEFAULTS), the spacing of the run
+    res = run_psph(["floating_body", "--dx", str(dx), "--end-time", "1.5",
+                    "--set", f"body.x_centre={width - 0.45}", "--set", "body.cg_offset=0.15",
+                    "--quiet", "--out", str(tmp_path)], timeout=300)
+    assert res.returncode == 3, res.stderr[-3000:]
+    err = res.stderr
+    assert err.count("a floating body reached a tank wall (psph has no body-wall contact): "
+                     "particle gid") == 1, err
+    x = float(re.search(r"\(body 0\) at x = ([0-9.e+-]+),", err).group(1))
+    assert width - 0.5 * dx < x <= width, err
+    with h5py.File(tmp_path / "blowup.h5", "r") as dump:
+        assert dump.attrs["time"] < 0.5
+
+
+def test_a_fixed_body_at_a_wall_passes_the_solvers_guard(comm):
+    """check_state hands the guard which bodies are free: the dam break's
+    gate (a fixed body) slid a quarter spacing into the bed is no blow-up,
+    while the same particles of a free body are one, naming the body."""
+    import dataclasses
+
+    from physics_runs import case_config
+    from psph.errors import BlowUpError
+    from psph.physics.fluid import BODY
+    from psph.runner import set_up
+    from psph.solver import check_state
+
+    cfg = case_config("dam_break", gate={"speed": 1.0}, numerics={"dx": 0.146 / 10})
+    setup, dom, prm = set_up(cfg, comm)
+    assert [rigid.fixed for rigid in prm.bodies] == [True]
+    owned = dom.distribute(setup.particles)
+    gate = owned.kind == BODY
+    assert gate.any() and owned.y[gate].min() == pytest.approx(0.5 * cfg.numerics.dx)
+    owned.y[gate] -= 0.25 * cfg.numerics.dx  # within half a spacing of the bed y = 0
+    check_state(dom, owned, prm)
+    free = dataclasses.replace(prm, bodies=tuple(dataclasses.replace(r, fixed=False) for r in prm.bodies))
+    with pytest.raises(BlowUpError, match=r"a floating body reached a tank wall .*\(body 0\)"):
+        check_state(dom, owned, free)
+
+
+def test_still_water_stays_above_the_largest_dt_floor(tmp_path):
+    """guard.dt_min_fraction is a fraction of the acoustic step cfl h/c0;
+    its largest allowed value, 0.5, is the floor dt reaches at |v| = c0
+    (dt = cfl h/(c0 + |v|), DESIGN section 3).  Still water moves far
+    slower than c0, so a short run ends normally with every dt above the
+    floor 0.5 cfl h/c0."""
+    from physics_runs import case_config
+    from psph.io.hdf5 import read_series
+
+    fraction = 0.5
+    cfg = case_config("hydrostatic", guard={"dt_min_fraction": fraction})
+    res = run_psph(["hydrostatic", "--max-steps", "20", "--set", f"guard.dt_min_fraction={fraction}",
+                    "--quiet", "--out", str(tmp_path)], timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    dt = read_series(tmp_path / "result.h5", "diagnostics")["dt"]
+    assert dt.size >= 3 and dt.min() >= fraction * cfg.numerics.cfl * cfg.h / cfg.c0

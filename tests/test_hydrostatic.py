@@ -91,3 +91,29 @@ def test_time_step_is_the_acoustic_limit_of_still_water(result):
     assert v < 0.01 * cfg.c0  # still water: the bound below is within 1% of cfl h/c0
     assert dt.max() <= acoustic * (1 + 1e-12)
     assert np.median(dt) >= cfg.numerics.cfl * cfg.h / (cfg.c0 + v)
+
+
+def test_energy_diagnostics_are_those_of_the_frames_fluid(result):
+    """diagnostics' energies are sums over the fluid particles: kinetic
+    sum m |v|^2 / 2 and potential sum m g y (gravity g along -y, y = 0 at
+    the tank's inner bottom), so positive for water above the bed.  Every
+    frame taken at the step of a diagnostics record (frame 0 and the
+    record at step 0, the last frame and the final record, and any other
+    frame on a recorded step) holds that record's state: the sums over its
+    fluid give the record's values (exact sums both: math.fsum here)."""
+    import math
+
+    cfg, path = result
+    d = read_series(path, "diagnostics")
+    at_step = {int(s): k for k, s in enumerate(d["step"])}
+    frames = [f for f in read_frames(path) if int(f["step"]) in at_step]
+    assert frames[0]["step"] == 0 and frames[-1]["step"] == d["step"][-1]
+    for f in frames:
+        k = at_step[int(f["step"])]
+        fl = f["kind"] == 0
+        m, (vx, vy), y = f["m"][fl], f["v"][fl].T, f["x"][fl, 1]
+        potential = math.fsum(m * cfg.fluid.gravity * y)
+        assert potential > 0
+        assert d["potential_energy"][k] == pytest.approx(potential, rel=1e-12), f["time"]
+        assert d["kinetic_energy"][k] == pytest.approx(math.fsum(0.5 * m * (vx ** 2 + vy ** 2)),
+                                                       rel=1e-12, abs=1e-300), f["time"]

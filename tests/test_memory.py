@@ -73,3 +73,45 @@ def test_a_run_too_big_for_the_node_is_refused():
     check_memory(10 ** 7, 2, 2, available=int(need) + 1)
     with pytest.raises(ConfigError, match=r"10000000 particles on 2 rank\(s\) of this node need about"):
         check_memory(10 ** 7, 2, 2, available=int(need) - 1)
+
+
+def test_the_owned_particles_of_all_nodes_add_up_to_the_whole_set():
+    """node_memory_estimate's terms: per rank on the node BYTES_PER_RANK plus
+    BYTES_PER_BUILT for every particle of the whole set (each rank builds
+    it before the distribution), one BYTES_COMPILE per node, and
+    BYTES_PER_OWNED per particle the node's ranks own: ranks_on_node /
+    n_ranks of them, evenly spread.  So two nodes of 2 ranks each need
+    together what one node of all 4 needs, plus the second node's compile:
+    the owned particles add up to the whole set either way."""
+    from psph.memory import BYTES_COMPILE, BYTES_PER_BUILT, BYTES_PER_OWNED, BYTES_PER_RANK, \
+        node_memory_estimate
+    n = 10 ** 6
+    assert 2 * node_memory_estimate(n, 4, 2) == pytest.approx(node_memory_estimate(n, 4, 4) + BYTES_COMPILE,
+                                                              rel=1e-12)
+    assert node_memory_estimate(n, 4, 4) == pytest.approx(
+        4 * (BYTES_PER_RANK + BYTES_PER_BUILT * n) + BYTES_COMPILE + BYTES_PER_OWNED * n, rel=1e-12)
+
+
+def test_the_memory_available_is_the_smaller_of_the_ram_and_the_cgroup_limit(monkeypatch):
+    """physical_memory: the node's RAM, or a smaller cgroup (container,
+    batch job) limit; a cgroup without a limit ("max") leaves the RAM."""
+    import io
+
+    from psph import memory
+
+    gib = 1024 ** 3
+    pages = {"SC_PAGE_SIZE": 4096, "SC_PHYS_PAGES": 64 * gib // 4096}  # 64 GiB of RAM
+    monkeypatch.setattr(memory.os, "sysconf", lambda name: pages[name])
+    cgroup = {"text": str(gib)}
+
+    def fake_open(path, *args, **kwargs):
+        if path == "/sys/fs/cgroup/memory.max":
+            return io.StringIO(cgroup["text"] + "\n")
+        raise FileNotFoundError(path)
+
+    monkeypatch.setattr(memory, "open", fake_open, raising=False)
+    assert memory.physical_memory() == gib
+    cgroup["text"] = str(128 * gib)  # a limit above the RAM does not give more
+    assert memory.physical_memory() == 64 * gib
+    cgroup["text"] = "max"
+    assert memory.physical_memory() == 64 * gib

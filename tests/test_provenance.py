@@ -66,3 +66,14 @@ def test_a_result_file_records_them(tmp_path):
     with h5py.File(tmp_path / "result.h5", "r") as f:
         assert f.attrs["source_revision"] == provenance.source_revision()
         assert f.attrs["software"] == provenance.software_versions()
+
+
+def test_a_git_status_that_fails_marks_the_commit_dirty(checkout, monkeypatch):
+    """When ``git status`` fails (an error, or it hung past _git's timeout)
+    nothing says the tracked files equal the commit: the revision is the
+    commit marked -dirty, not the bare commit a clean tree would give."""
+    head = git(checkout, "rev-parse", "HEAD")
+    real_git = provenance._git
+    monkeypatch.setattr(provenance, "_git",
+                        lambda *args: None if args[0] == "status" else real_git(*args))
+    assert provenance.source_revision() == head + "-dirty"
