@@ -210,6 +210,26 @@ MUTANTS = {
         "postproc/floating_body_study.py", "| {errors(at10)} | {errors(end)} |",
         "| {errors(end)} | {errors(at10)} |",
         ["tests/test_postproc_figures.py::test_floating_body_study_table"]),
+    # the time loop's diagnostics, the guard's parameters, the memory check, the benchmarks
+    "potential_energy_sign": (
+        "psph/runner.py", "m * (-prm.gy) * o.y[f]", "m * prm.gy * o.y[f]",
+        ["tests/test_hydrostatic.py::test_energy_diagnostics_are_those_of_the_frames_fluid"]),
+    "density_floor_not_scaled_by_rho0": (
+        "psph/solver.py", "rho_band=(g.density_min * f.rho0,", "rho_band=(g.density_min,",
+        ["tests/test_blowup.py::test_injected_blowup_stops_both_ranks"]),
+    "right_wall_face_off": (
+        "psph/solver.py", "walls=(0.0, cfg.tank.width, 0.0)", "walls=(0.0, cfg.tank.width + cfg.numerics.dx, 0.0)",
+        ["tests/test_blowup.py::test_a_floating_body_that_reaches_the_right_wall_is_a_blowup"]),
+    "dt_floor_without_cfl": (
+        "psph/solver.py", "dt_floor=g.dt_min_fraction * cfg.numerics.cfl * cfg.h / c0,",
+        "dt_floor=g.dt_min_fraction * cfg.h / c0,",
+        ["tests/test_blowup.py::test_still_water_stays_above_the_largest_dt_floor"]),
+    "memory_limit_the_larger": (
+        "psph/memory.py", "    return min(limits) if limits else None", "    return max(limits) if limits else None",
+        ["tests/test_memory.py::test_the_memory_available_is_the_smaller_of_the_ram_and_the_cgroup_limit"]),
+    "bench_ceiling_without_2": (
+        "psph/bench.py", "    ceiling = 2 * t_alone / t_pair", "    ceiling = t_alone / t_pair",
+        ["tests/test_bench.py::test_rank_table_reports_the_median_run_and_the_ceiling_by_their_definitions"]),
 }
 
 
