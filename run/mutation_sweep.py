@@ -230,6 +230,33 @@ MUTANTS = {
     "bench_ceiling_without_2": (
         "psph/bench.py", "    ceiling = 2 * t_alone / t_pair", "    ceiling = t_alone / t_pair",
         ["tests/test_bench.py::test_rank_table_reports_the_median_run_and_the_ceiling_by_their_definitions"]),
+    # config validation and layering, restart refusals, the CLI, the folder lock
+    "density_every_zero_allowed": (
+        "psph/config_schema.py", 'every: int = _spec(10, ge=1, doc="steps between corrections',
+        'every: int = _spec(10, doc="steps between corrections',
+        ["tests/test_config.py::test_bad_values_name_key_and_allowed"]),
+    "option_of_zero_ignored": (
+        "psph/cli_config.py", "    for (section, key), value in options.items():\n        if value is not None:",
+        "    for (section, key), value in options.items():\n        if value:",
+        ["tests/test_config.py::test_an_option_of_zero_overrides_the_lower_layers"]),
+    "restart_may_change_the_frame_interval": (
+        "psph/cli_config.py", '"output": ("checkpoint_every", "checkpoint_seconds", "checkpoint_keep"),',
+        '"output": ("interval", "checkpoint_every", "checkpoint_seconds", "checkpoint_keep"),',
+        ["tests/test_restart.py::test_bad_restart_is_one_clean_error"]),
+    "default_out_without_the_case": (
+        "psph/__main__.py", '    return Path("out") / case', '    return Path("out")',
+        ["tests/test_config.py::test_without_out_a_run_writes_into_out_slash_its_case"]),
+    "quiet_prints_the_done_line": (
+        "psph/__main__.py", "    if not args.quiet:\n        us =", "    if True:\n        us =",
+        ["tests/test_config.py::test_quiet_prints_nothing_on_stdout"]),
+    "interrupt_exit_1": (
+        "psph/__main__.py", '        sys.stderr.write("psph: interrupted\\n")\n        return 130',
+        '        sys.stderr.write("psph: interrupted\\n")\n        return 1',
+        ["tests/test_signals.py::test_an_interrupt_of_a_serial_run_exits_130"]),
+    "lock_kept_on_refusal": (
+        "psph/folders.py", "    except BaseException:\n        if lock is not None:\n            lock.close()\n        raise",
+        "    except BaseException:\n        raise",
+        ["tests/test_folder_lock.py::test_a_refused_folder_is_left_unlocked"]),
 }
 
 

@@ -2,6 +2,8 @@
 and what is allowed; the CLI turns it into one line on stderr and exit 2."""
 import dataclasses
 import math
+import re
+import sys
 import tomllib
 import typing
 
@@ -9,12 +11,13 @@ import pytest
 
 from psph import cases
 from psph.cli_config import config_from_args
-from psph.config import MAX_STEPS, Config, NumericsConfig, _check_value, build_config, merge
-from psph.config_text import parse_override, to_toml
+from psph.config import MAX_FRAMES, MAX_STEPS, Config, NumericsConfig, _check_value, build_config, merge
+from psph.config_text import MAX_CASE_FILE_BYTES, parse_override, to_toml
 from psph.errors import ConfigError
+from psph.physics.support import VISCOUS_DT_FACTOR
 from psph.__main__ import make_parser
 
-from conftest import run_psph
+from conftest import mpi_env, run_job, run_psph
 
 
 def cfg_of(*argv):
@@ -79,6 +82,11 @@ def test_bare_string_override():
     ({"guard": {"density_min": 1.2}}, ["guard.density_min", "must be <= 1.0"]),
     ({"output": {"checkpoint_keep": 0}}, ["output.checkpoint_keep", "must be >= 1"]),
     ({"output": {"checkpoint_seconds": -5}}, ["output.checkpoint_seconds", "must be >= 0"]),
+    # the run takes the step count modulo these: 0 was a ZeroDivisionError in the first step
+    ({"density": {"every": 0}}, ["density.every = 0", "must be >= 1"]),
+    ({"output": {"diagnostics_every": 0}}, ["output.diagnostics_every = 0", "must be >= 1"]),
+    # a fraction of imbalance: at 0 (or below) any imbalance at all would rebalance the strips
+    ({"parallel": {"rebalance_threshold": 0.0}}, ["parallel.rebalance_threshold = 0.0", "must be > 0"]),
     ({"fluid": {"rho0": 1e-160}}, ["fluid.rho0 = 1e-160", "rho0^2", "double precision"]),
     # rho0^2 is normal, but the viscous terms' (r^2 + (0.1 h)^2) rho_a rho_b (rho_a + rho_b) is 0
     ({"fluid": {"rho0": 1e-110}}, ["fluid.rho0 = 1e-110 give 0.02 h^2 rho0^3 = 0", "double precision"]),
@@ -90,6 +98,10 @@ def test_bare_string_override():
     # Tait at the bottom of the 2a column: (1 + 7 g H / c0^2)^(1/7) = 1.3146 at c0 = 1.1 sqrt(g H)
     ({"fluid": {"c0_factor": 1.1}}, ["density at the bottom, 1.3146 rho0", "guard.density_max = 1.3"]),
     ({"guard": {"density_max": 1.0}}, ["density at the bottom, 1.00", "guard.density_max = 1:"]),
+    # linear Tait (gamma = 1, B = c0^2 rho0): 1 + g H / c0^2 = 1 + 1/c0_factor^2 = 1.44444 at
+    # c0_factor 1.5, whatever the depth (the exponent 1/gamma, not 1/7, decides it)
+    ({"fluid": {"gamma": 1.0, "c0_factor": 1.5}}, ["density at the bottom, 1.44444 rho0",
+                                                   "guard.density_max = 1.3"]),
     ({"tank": {"width": 1e-90, "height": 1e-90, "water_width": 1e-90, "water_depth": 1e-90},
       "numerics": {"dx": 2e-91}}, ["numerics.dx = 2e-91", "h^4"]),
     ({"fluid": {"c0": 0.5}}, ["c0 = 0.5 m/s", "below sqrt(g H)"]),  # dam break: sqrt(g 2a) = 1.69 m/s
@@ -181,6 +193,32 @@ def test_case_file(tmp_path):
         cfg_of(str(f))
 
 
+def test_case_file_size_limit_is_enforced_at_its_bound(tmp_path):
+    """A case file of exactly MAX_CASE_FILE_BYTES (a comment fills it up) is
+    read; one byte more is refused by size, naming the file and the limit."""
+    f = tmp_path / "c.toml"
+    head = 'case = "hydrostatic"\n#'
+    for size, refused in ((MAX_CASE_FILE_BYTES, False), (MAX_CASE_FILE_BYTES + 1, True)):
+        f.write_text(head + "x" * (size - len(head) - 1) + "\n")
+        assert f.stat().st_size == size
+        if refused:
+            with pytest.raises(ConfigError) as err:
+                cfg_of(str(f))
+            assert str(err.value) == f"case file {f} is larger than {MAX_CASE_FILE_BYTES} bytes"
+        else:
+            assert cfg_of(str(f)).case == "hydrostatic"
+
+
+def test_an_option_of_zero_overrides_the_lower_layers(tmp_path):
+    """--max-steps 0 means no limit (README) and, like any dedicated option,
+    beats the case file and --set: a 0 is a value given, not an option left out."""
+    f = tmp_path / "c.toml"
+    f.write_text('case = "hydrostatic"\n[run]\nmax_steps = 10\n')
+    assert cfg_of(str(f)).run.max_steps == 10  # the control
+    assert cfg_of(str(f), "--max-steps", "0").run.max_steps == 0
+    assert cfg_of("hydrostatic", "--set", "run.max_steps=10", "--max-steps", "0").run.max_steps == 0
+
+
 @pytest.mark.parametrize("body, words", [
     ("[numerics]\nkernal = 'cubic'\n", "unknown key numerics.kernal; allowed keys of [numerics]"),
     ("[numerix]\ndx = 0.05\n", "unknown section [numerix]")])
@@ -228,6 +266,7 @@ def test_a_set_typo_names_no_file():
     (["hydrostatic", "--out", "NOTTOML/sub"], ["sub (--out)", "cannot create it"]),
     (["hydrostatic", "--out", "RESDIR"], ["result.h5 is a folder"]),
     (["hydrostatic", "--out", "XMFDIR"], ["result.xmf is a folder"]),  # once found only after the run
+    (["hydrostatic", "--out", "CKPTFILE"], ["(--out)", "checkpoints is not a folder"]),
     (["hydrostatic", "--out", ""], ["--out expects a path", "empty"]),
 ])
 def test_cli_bad_input_one_line_exit_2(tmp_path, argv, words):
@@ -235,10 +274,13 @@ def test_cli_bad_input_one_line_exit_2(tmp_path, argv, words):
     (tmp_path / "bin.toml").write_bytes(b'case = "\xff\xfe"\n')
     (tmp_path / "res" / "result.h5").mkdir(parents=True)
     (tmp_path / "xmf" / "result.xmf").mkdir(parents=True)
+    (tmp_path / "ckf").mkdir()
+    (tmp_path / "ckf" / "checkpoints").write_text("a file where the checkpoints folder belongs\n")
     argv = [a.replace("NOTTOML", str(tmp_path / "bad.toml")) if a.startswith("NOTTOML") else
             str(tmp_path / "bin.toml") if a == "BINARY" else
             str(tmp_path / "res") if a == "RESDIR" else
-            str(tmp_path / "xmf") if a == "XMFDIR" else a for a in argv]
+            str(tmp_path / "xmf") if a == "XMFDIR" else
+            str(tmp_path / "ckf") if a == "CKPTFILE" else a for a in argv]
     res = run_psph(argv, timeout=60)
     assert res.returncode == 2, res.stderr
     lines = res.stderr.strip().splitlines()
@@ -268,6 +310,46 @@ def test_version_names_the_source_and_software_once_under_mpirun():
     res = run_psph(["--version"], ranks=2, timeout=60)
     assert res.returncode == 0, res.stderr
     assert res.stdout == f"psph {__version__}, source {source_revision()}; {software_versions()}\n"
+
+
+def test_without_out_a_run_writes_into_out_slash_its_case(tmp_path):
+    """The default output folder is out/CASE in the working folder (--help,
+    README), so that two cases run from one folder do not share a result file."""
+    res = run_job([sys.executable, "-m", "psph", "hydrostatic", "--max-steps", "1", "--quiet"],
+                  timeout=120, env=mpi_env(), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert (tmp_path / "out" / "hydrostatic" / "result.h5").is_file()
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["hydrostatic"]
+
+
+def test_quiet_prints_nothing_on_stdout(tmp_path):
+    """--quiet: no config echo, progress or done line (README: nothing on stdout)."""
+    res = run_psph(["hydrostatic", "--max-steps", "2", "--quiet", "--out", str(tmp_path)], timeout=120)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert res.stdout == ""
+    assert (tmp_path / "result.h5").is_file()  # the control: it ran
+
+
+DONE = re.compile(r"# done: (\d+) steps to t = \S+ s, (\d+) particles, ([0-9.]+) s wall "
+                  r"\(([0-9.]+) core-us per particle-step\)")
+
+
+def test_the_done_line_counts_core_microseconds_over_every_rank(tmp_path):
+    """core-us per particle-step = wall * ranks / (steps * particles) * 1e6:
+    the cost in core time, comparable across rank counts (docs/performance.md).
+    Checked on the done line's own printed numbers, within their rounding
+    (wall to 0.01 s, core-us to 0.001); 200 steps make the wall time (0.14 s
+    on the 2-core VM) large against that rounding, so a factor of ranks shows."""
+    ranks, steps_asked = 2, 200
+    res = run_psph(["hydrostatic", "--max-steps", str(steps_asked), "--out", str(tmp_path)],
+                   ranks=ranks, timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    m = DONE.search(res.stdout)
+    assert m, res.stdout[-3000:]
+    steps, n, wall, us = int(m.group(1)), int(m.group(2)), float(m.group(3)), float(m.group(4))
+    assert steps == steps_asked
+    per_second = ranks / (steps * n) * 1e6  # core-us per second of wall time
+    assert abs(us - wall * per_second) <= 0.005 * per_second + 0.0005, m.group(0)
 
 
 def _bounded_fields():
@@ -318,24 +400,50 @@ def test_range_rules_cover_the_keys_that_need_one():
                    ("density", "paei_half_width", "le"), ("parallel", "boundary_weight", "le"),
                    ("output", "checkpoint_keep", "ge"), ("output", "checkpoint_keep", "le"),
                    ("guard", "dt_min_fraction", "le"), ("fluid", "rho0", "gt"),
-                   ("body", "mass", "gt"), ("gate", "speed", "ge")]:
+                   ("body", "mass", "gt"), ("gate", "speed", "ge"),
+                   ("density", "every", "ge"), ("output", "diagnostics_every", "ge"),
+                   ("parallel", "rebalance_threshold", "gt")]:
         assert needed in rules, needed
 
 
-def test_step_count_limit_is_enforced_at_its_bound():
+@pytest.mark.parametrize("viscous", [False, True], ids=["acoustic limit", "viscous limit"])
+def test_step_count_limit_is_enforced_at_its_bound(viscous):
     """run.end_time / (cfl min(h/c0, h^2/(2 nu))) steps at least: refused just
     above MAX_STEPS, accepted just below (one frame, so that the frame limit
-    does not decide)."""
+    does not decide).  With the default nu the acoustic limit h/c0 decides;
+    with a nu whose viscous limit VISCOUS_DT_FACTOR h^2/nu is 10 times below
+    h/c0 (still 10 times above the guard's floor 0.01 h/c0), the viscous one."""
     cfg = build_config(raw(), cases.names())
-    dt = cfg.numerics.cfl * min(cfg.h / cfg.c0, 0.5 * cfg.h * cfg.h / cfg.fluid.nu)
+    fluid = {}
+    if viscous:
+        fluid = {"nu": 10.0 * VISCOUS_DT_FACTOR * cfg.h * cfg.c0}  # VISCOUS_DT_FACTOR h^2/nu = 0.1 h/c0
+        cfg = build_config(raw(fluid=fluid), cases.names())
+        assert VISCOUS_DT_FACTOR * cfg.h * cfg.h / cfg.fluid.nu == pytest.approx(0.1 * cfg.h / cfg.c0)
+    dt = cfg.numerics.cfl * min(cfg.h / cfg.c0, VISCOUS_DT_FACTOR * cfg.h * cfg.h / cfg.fluid.nu)
     for factor, refused in ((1.0 + 1e-9, True), (1.0 - 1e-9, False)):
         t = MAX_STEPS * dt * factor
-        sections = {"run": {"end_time": t}, "output": {"interval": t}}
+        sections = {"run": {"end_time": t}, "output": {"interval": t}, "fluid": fluid}
         if refused:
             with pytest.raises(ConfigError, match="time steps"):
                 build_config(raw(**sections), cases.names())
         else:
             assert build_config(raw(**sections), cases.names()).run.end_time == t
+
+
+def test_frame_count_limit_is_enforced_at_its_bound():
+    """At most MAX_FRAMES frames (run.end_time / output.interval): exactly
+    MAX_FRAMES is accepted, one more refused.  The interval 2^-10 s makes
+    both quotients exact in binary."""
+    interval = 2.0 ** -10
+    for frames, refused in ((MAX_FRAMES, False), (MAX_FRAMES + 1, True)):
+        sections = {"run": {"end_time": frames * interval}, "output": {"interval": interval}}
+        assert sections["run"]["end_time"] / interval == frames
+        if refused:
+            with pytest.raises(ConfigError, match=f"output.interval = {interval:g}: .* frames to run.end_time "
+                                                  f".*; at most {MAX_FRAMES} allowed"):
+                build_config(raw(**sections), cases.names())
+        else:
+            assert build_config(raw(**sections), cases.names()).run.end_time == frames * interval
 
 
 def test_paei_element_must_reach_the_nearest_neighbours():

@@ -10,8 +10,11 @@ import h5py
 import pytest
 
 from conftest import ROOT, mpi_env, run_psph
+from physics_runs import case_config
 from psph.errors import ConfigError
-from psph.folders import LOCK_NAME, lock_output_folder
+from psph.folders import LOCK_NAME, lock_output_folder, prepare_output
+from psph.parallel.comm import Comm
+from psph.runner import run_case
 
 LONG = ["dam_break", "--max-steps", "3000", "--set", "output.interval=0.01"]
 
@@ -35,6 +38,35 @@ def test_the_lock_is_exclusive_and_names_its_holder(tmp_path):
     first.close()
     again = lock_output_folder(tmp_path)  # free once the holder is gone
     assert again is not None
+    again.close()
+
+
+def test_a_refused_folder_is_left_unlocked(tmp_path):
+    """prepare_output takes the lock, then refuses a fresh run into a folder
+    with an earlier run's checkpoints: the refusal releases the lock itself.
+    The exception is kept (its traceback holds prepare_output's frame, and
+    so the lock file, as a caller reporting it does): the folder must be
+    free all the same, e.g. for an in-process caller's next try."""
+    (tmp_path / "checkpoints").mkdir()
+    (tmp_path / "checkpoints" / "step_00000010.h5").write_bytes(b"")
+    with pytest.raises(ConfigError, match="checkpoint\\(s\\) of an earlier run") as refused:
+        prepare_output(tmp_path, fresh=True)
+    again = lock_output_folder(tmp_path)
+    assert again is not None and refused.value is not None
+    again.close()
+
+
+def test_a_run_that_fails_leaves_its_folder_unlocked(tmp_path):
+    """run_case holds the folder's lock for the run and releases it however
+    the run ends, also by an error after the lock was taken (here: a
+    restart from a checkpoint that does not exist), while the error, with
+    the traceback that holds run_case's frame, is still alive."""
+    cfg = case_config("hydrostatic", run={"max_steps": 3})
+    with pytest.raises(ConfigError, match="step_00000001.h5 does not exist") as failed:
+        run_case(cfg, Comm(), tmp_path, quiet=True, restart=tmp_path / "checkpoints" / "step_00000001.h5")
+    assert (tmp_path / LOCK_NAME).exists()  # the control: the lock had been taken
+    again = lock_output_folder(tmp_path)
+    assert again is not None and failed.value is not None
     again.close()
 
 

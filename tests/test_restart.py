@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest import run_psph
+from conftest import ROOT, run_psph
 from psph.io.checkpoint import list_checkpoints
 from result_files import assert_same_results
 
@@ -79,6 +79,18 @@ def test_only_the_newest_checkpoints_are_kept(tmp_path):
     assert not list((out / "checkpoints").glob("*.tmp"))
 
 
+def test_by_default_the_documented_number_of_checkpoints_is_kept(tmp_path):
+    """Without output.checkpoint_keep, the newest checkpoint_keep (N) of the
+    README's [output] table are kept: N is read from the README, not from the
+    code, so that the documented default is the one checked."""
+    keep = int(re.search(r"`checkpoint_keep` \((\d+)\)", (ROOT / "README.md").read_text()).group(1))
+    out = tmp_path / "keep"
+    psph_ok(["hydrostatic", "--max-steps", "50", "--out", str(out), "--set", "output.checkpoint_every=10"])
+    assert 1 <= keep < 5  # fewer than the 5 written (steps 10, 20, ..., 50): pruning shows
+    names = [p.name for p in list_checkpoints(out / "checkpoints")]
+    assert names == [f"step_{s:08d}.h5" for s in range(50 - 10 * (keep - 1), 51, 10)], names
+
+
 def test_pruning_removes_the_temporary_file_of_a_killed_write(tmp_path):
     """A checkpoint is written as step_N.h5.tmp and renamed when complete: a
     kill in between leaves the .tmp, which the next pruning removes."""
@@ -106,12 +118,31 @@ def restart_error(args, tmp_path):
     (["--restart", "CKPT", "--dx", "0.01"], "--dx cannot change on restart"),
     (["--restart", "CKPT", "--set", "numerics.cfl=0.1"], "numerics.cfl cannot change on restart"),
     (["--restart", "CKPT", "--set", "run.end_time=-1"], "run.end_time = -1"),
+    # the output schedule is the checkpointed run's: frames and records must go on as they were
+    (["--restart", "CKPT", "--set", "output.interval=0.002", "--max-steps", "20"],
+     "output.interval cannot change on restart"),
+    (["--restart", "CKPT", "--set", "output.diagnostics_every=2", "--max-steps", "20"],
+     "output.diagnostics_every cannot change on restart"),
     (["--restart", "nowhere/step_00000010.h5"], "cannot read checkpoint"),
 ])
 def test_bad_restart_is_one_clean_error(tmp_path, args, message):
     res = restart_error(args, tmp_path)
     assert res.returncode == 2, res.stderr
     assert res.stderr.count(message) == 1 and "Traceback" not in res.stderr, res.stderr
+
+
+def test_a_restart_may_change_checkpointing_and_the_decomposition(tmp_path):
+    """output.checkpoint_keep and [parallel] are among what a restart may
+    change (README): the restart runs, and the result file's config is the
+    restart's, with the new values."""
+    res = restart_error(["--restart", "CKPT", "--max-steps", "20", "--quiet",
+                         "--set", "output.checkpoint_keep=5", "--set", "parallel.boundary_weight=0.5"],
+                        tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    with h5py.File(tmp_path / "base" / "result.h5", "r") as f:
+        cfg = tomllib.loads(f.attrs["config"])
+        assert f["diagnostics/step"][-1] == 20
+    assert cfg["output"]["checkpoint_keep"] == 5 and cfg["parallel"]["boundary_weight"] == 0.5
 
 
 @pytest.mark.parametrize("damage, message", [
@@ -324,6 +355,22 @@ def test_restart_never_prunes_another_runs_checkpoints(tmp_path):
 def test_restart_that_would_run_nothing_is_bad_input(tmp_path, args, message):
     res = restart_error(["--restart", "CKPT", *args], tmp_path)
     assert res.returncode == 2 and message in res.stderr, res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
+
+
+def test_restart_from_a_run_that_reached_its_end_time_is_bad_input(tmp_path):
+    """A run ended by run.end_time (its last step lands on it, up to the
+    round-off RunConfig.time_tolerance allows) has nothing left to run at
+    that end time: its end checkpoint with the same end time is refused."""
+    out = tmp_path / "ended"
+    psph_ok(["hydrostatic", "--end-time", "0.01", "--out", str(out),
+             "--set", "output.checkpoint_every=100000"])
+    end = list_checkpoints(out / "checkpoints")[-1]
+    with h5py.File(end, "r") as f:
+        assert abs(f.attrs["time"] - 0.01) <= 1e-12  # the premise: it ended at the end time
+    res = run_psph(["--restart", str(end)], timeout=120)
+    assert res.returncode == 2, res.stderr
+    assert "run.end_time = 0.01 s is not beyond the checkpoint's time" in res.stderr, res.stderr
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
 
 

@@ -217,6 +217,26 @@ print("NOT REACHED", flush=True)
 """
 
 
+ANOTHER_SIGNAL = r"""
+import os, signal, time
+from psph.stop import StopRequest
+with StopRequest() as stop:
+    os.kill(os.getpid(), signal.SIGUSR1)
+    os.kill(os.getpid(), signal.SIGTERM)  # another signal at once: not a copy of the first
+    time.sleep(0.01)
+    print("SURVIVED", stop.signal_name, flush=True)
+"""
+
+
+def test_another_signal_straight_after_the_first_takes_its_usual_action():
+    """Only the *same* signal within DUPLICATE_SECONDS is one request
+    delivered twice (psph.stop); a different one, however soon, is a second
+    request and takes its usual action: SIGTERM kills the process."""
+    res = subprocess.run([sys.executable, "-c", ANOTHER_SIGNAL], capture_output=True, text=True,
+                         timeout=60, cwd=str(ROOT))
+    assert "SURVIVED" not in res.stdout and res.returncode == -signal.SIGTERM, (res.returncode, res.stderr)
+
+
 def test_a_signal_delivered_twice_is_one_stop_request():
     """`timeout -s USR1 ... mpirun` reaches each rank twice (directly, as one
     of mpirun's process group, and forwarded by mpirun) within milliseconds:
@@ -239,6 +259,23 @@ def test_the_stop_handlers_leave_as_asked(ignore_after):
             assert all(signal.getsignal(s) == stop._handle for s in STOP_SIGNALS)
         after = {s: signal.getsignal(s) for s in STOP_SIGNALS}
         assert after == ({s: signal.SIG_IGN for s in STOP_SIGNALS} if ignore_after else before)
+    finally:
+        for s, handler in before.items():
+            signal.signal(s, handler)
+
+
+def test_reentering_the_stop_handlers_puts_the_previous_ones_back_on_leaving():
+    """Re-entering an active instance is a no-op (the CLI's instance is also
+    the time loop's): leaving both scopes restores the handlers from before
+    the outer one, not the instance's own handler."""
+    before = {s: signal.getsignal(s) for s in STOP_SIGNALS}
+    try:
+        stop = StopRequest()
+        with stop:
+            with stop:
+                assert all(signal.getsignal(s) == stop._handle for s in STOP_SIGNALS)
+            assert all(signal.getsignal(s) == stop._handle for s in STOP_SIGNALS)  # still the outer scope
+        assert {s: signal.getsignal(s) for s in STOP_SIGNALS} == before
     finally:
         for s, handler in before.items():
             signal.signal(s, handler)
@@ -288,6 +325,74 @@ solver.check_state = check_state
 sys.argv = ["psph", *sys.argv[1:]]
 sys.exit(console_main())
 """
+
+
+SIGNAL_AT_STEP_2 = r"""
+import os, signal, sys
+import psph.solver as solver
+from psph.__main__ import console_main
+
+real_check = solver.check_state
+SIGNAL = signal.Signals[sys.argv[1]]
+
+
+def check_state(dom, owned, prm, calls=[0]):
+    calls[0] += 1
+    if calls[0] == 2:
+        os.kill(os.getpid(), SIGNAL)  # as a batch system's stop, or a first Ctrl-C
+    return real_check(dom, owned, prm)
+
+
+solver.check_state = check_state
+sys.argv = ["psph", *sys.argv[2:]]
+sys.exit(console_main())
+"""
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGINT"])
+def test_a_stop_is_reported_as_a_stop_not_as_an_error(tmp_path, sig):
+    """A serial run signalled in its second step (injected there, so the
+    moment is not a race) stops with exit 4 and one line on stderr saying
+    "psph: stopped by ...", without the "error:" of a failure: the run did
+    what was asked and can be continued (README: exit codes)."""
+    res = run_job([sys.executable, "-c", SIGNAL_AT_STEP_2, sig, "hydrostatic", "--max-steps", "50",
+                   "--quiet", "--out", str(tmp_path / "run")], 120, env=mpi_env(), cwd=str(tmp_path))
+    assert res.returncode == StopRequested.exit_code == 4, res.stderr[-3000:]
+    assert res.stderr.startswith(f"psph: stopped by {sig} after step 2 "), res.stderr
+    assert res.stderr.count("\n") == 1, res.stderr
+    assert "error:" not in res.stderr and "Traceback" not in res.stderr
+
+
+INTERRUPT_SERIAL = r"""
+import sys
+import psph.solver as solver
+from psph.__main__ import console_main
+
+real_check = solver.check_state
+
+
+def check_state(dom, owned, prm, calls=[0]):
+    calls[0] += 1
+    if calls[0] == 5:
+        raise KeyboardInterrupt  # as a second Ctrl-C while a stop is pending
+    return real_check(dom, owned, prm)
+
+
+solver.check_state = check_state
+sys.argv = ["psph", *sys.argv[1:]]
+sys.exit(console_main())
+"""
+
+
+def test_an_interrupt_of_a_serial_run_exits_130(tmp_path):
+    """The serial twin of the test below: a KeyboardInterrupt (a second
+    Ctrl-C) ends the process with exit code 130, as a shell reports a
+    SIGINT death (README), and the one line "psph: interrupted"."""
+    cmd = [sys.executable, "-c", INTERRUPT_SERIAL, "hydrostatic", "--max-steps", "50", "--quiet",
+           "--out", str(tmp_path / "run")]
+    res = run_job(cmd, 120, env=mpi_env(), cwd=str(tmp_path))
+    assert res.returncode == 130, res.stderr[-3000:]
+    assert res.stderr == "psph: interrupted\n", res.stderr
 
 
 def test_an_interrupt_on_one_rank_ends_the_whole_job(tmp_path):
