@@ -59,6 +59,16 @@ def check_reached_end(path: Path, purpose: str) -> None:
         fail(f"{path}: the run ends at t = {reached:.6g} s, before run.end_time = {t_end:g} s; {purpose}")
 
 
+def run_script(main: Callable[[], None]) -> None:
+    """Run a script's ``main``: a Ctrl-C is one line on stderr and exit code
+    130 (as psph's CLI), not a traceback through numpy or matplotlib."""
+    try:
+        main()
+    except KeyboardInterrupt:
+        print(f"{Path(sys.argv[0]).name}: interrupted", file=sys.stderr)
+        raise SystemExit(130) from None
+
+
 def fail(message: str) -> NoReturn:
     """Stop the script on bad input: one line on stderr, exit code 2 (as psph's CLI)."""
     print(f"{Path(sys.argv[0]).name}: error: {message}", file=sys.stderr)

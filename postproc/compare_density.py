@@ -24,7 +24,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import (check_reached_end, checked_result, frames, read_config, series,  # noqa: E402
-                    study_arguments, study_setting)
+                    run_script, study_arguments, study_setting)
 from dam_break import max_deviation, surge_front  # noqa: E402
 
 PROBE_Y_OVER_A = 0.2  # probe height on the right wall, in units of a
@@ -168,4 +168,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_script(main)

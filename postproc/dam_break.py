@@ -33,7 +33,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import (REFERENCE_DAM_BREAK, checked_result, checked_time, fail, frames,  # noqa: E402
-                    read_config, read_tx_csv, savefig, writing)
+                    read_config, read_tx_csv, run_script, savefig, writing)
 
 
 def front_position(x: np.ndarray, dx: float, min_depth: int = 1) -> float:
@@ -180,4 +180,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_script(main)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, fail, frames, read_config, savefig, series  # noqa: E402
+from common import checked_result, fail, frames, read_config, run_script, savefig, series  # noqa: E402
 
 
 def settled_waterline(cfg: dict, n_fluid: int) -> float:
@@ -110,4 +110,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_script(main)

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import check_reached_end, checked_result, fail, read_config, study_arguments  # noqa: E402
+from common import check_reached_end, checked_result, fail, read_config, run_script, study_arguments  # noqa: E402
 from floating_body import final_errors  # noqa: E402
 
 AT = 10.0  # [s] the table's intermediate time
@@ -70,4 +70,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_script(main)

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, checked_time, fail, read_tx_csv, savefig  # noqa: E402
+from common import checked_result, checked_time, fail, read_tx_csv, run_script, savefig  # noqa: E402
 from dam_break import (best_time_shift, check_covers, max_deviation, reference,  # noqa: E402
                        surge_front)
 
@@ -88,4 +88,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_script(main)

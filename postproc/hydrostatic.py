@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, checked_time, frame_at, last_frame, read_config, savefig  # noqa: E402
+from common import checked_result, checked_time, frame_at, last_frame, read_config, run_script, savefig  # noqa: E402
 
 
 def pressure_errors(path: str | Path, time: float | None = None) -> dict:
@@ -61,4 +61,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_script(main)

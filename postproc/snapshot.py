@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import checked_result, checked_time, frame_at, read_config, savefig  # noqa: E402
+from common import checked_result, checked_time, frame_at, read_config, run_script, savefig  # noqa: E402
 
 
 def main() -> None:
@@ -41,4 +41,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_script(main)

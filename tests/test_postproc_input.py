@@ -305,3 +305,24 @@ def test_snapshot_bad_input_is_one_line_exit_2(tmp_path):
                            capture_output=True, text=True, timeout=120)
         assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
         assert len(p.stderr.strip().splitlines()) == 1 and words in p.stderr, p.stderr
+
+
+SCRIPTS = sorted(p.stem for p in (ROOT / "postproc").glob("*.py") if p.stem != "common")
+
+
+@pytest.mark.parametrize("name", SCRIPTS)
+def test_a_ctrl_c_in_a_script_is_one_line_and_exit_130(name):
+    """Each script runs its main through common.run_script: a Ctrl-C is
+    "NAME.py: interrupted" and exit 130 (as psph's CLI), not a traceback.
+    The Ctrl-C is made to arrive where every script's main starts, in its
+    argument parsing, by running the script with that call raising
+    KeyboardInterrupt."""
+    inject = ("import argparse, runpy, sys\n"
+              "def interrupted(*args, **kwargs):\n"
+              "    raise KeyboardInterrupt\n"
+              "argparse.ArgumentParser.parse_args = interrupted\n"
+              f"sys.argv = [{str(ROOT / 'postproc' / (name + '.py'))!r}]\n"
+              "runpy.run_path(sys.argv[0], run_name='__main__')\n")
+    p = subprocess.run([sys.executable, "-c", inject], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 130, p.stderr
+    assert p.stderr == f"{name}.py: interrupted\n"
