@@ -132,6 +132,23 @@ def test_compare_density_hydro_max_is_of_the_magnitude(tmp_path):
     assert m["rms"] == pytest.approx(math.sqrt(np.mean(E ** 2)), rel=1e-9)
 
 
+def test_compare_density_hydro_errors_are_those_of_the_last_second(tmp_path):
+    """The study's hydrostatic errors are over the frames of the run's last
+    second (t >= end - 1 s, frames at 3.0 and 4.0 s of a 4 s run), not the
+    settling before it: frames at 0 and 2.5 s with errors 10 times larger
+    change nothing."""
+    from compare_density import hydro_metrics
+    path = hydro_file(tmp_path / "r.h5", 1.0, E, times=(0.0, 2.5, 3.0, 4.0))
+    with h5py.File(path, "r+") as f:
+        cfg = case_config("hydrostatic")
+        scale = cfg.fluid.rho0 * cfg.fluid.gravity * 1.0
+        for name in ("000000", "000001"):
+            f["frames"][name]["p"][...] += 9.0 * E * scale  # errors 10 E
+    m = hydro_metrics(path)
+    assert m["rms"] == pytest.approx(math.sqrt(np.mean(E ** 2)), rel=1e-9)
+    assert m["max"] == pytest.approx(np.abs(E).max(), rel=1e-9)
+
+
 def test_probe_is_the_kernel_mean_at_the_documented_point(tmp_path):
     """The wall probe is the Wendland-weighted mean pressure at (W, 0.2 a),
     by brute force over a random cloud."""
