@@ -192,7 +192,9 @@ def test_a_floating_body_that_reaches_the_right_wall_is_a_blowup(tmp_path):
     x = tank.width, exit 3, with the last good state written."""
     import re
 
-    width, dx = 3.0, 0.05  # floating_body's tank width (its DEFAULTS), the spacing of the run
+    from physics_runs import case_config
+
+    width, dx = case_config("floating_body").tank.width, 0.05  # the case's tank, the run's spacing
     res = run_psph(["floating_body", "--dx", str(dx), "--end-time", "1.5",
                     "--set", f"body.x_centre={width - 0.45}", "--set", "body.cg_offset=0.15",
                     "--quiet", "--out", str(tmp_path)], timeout=300)

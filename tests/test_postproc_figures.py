@@ -56,7 +56,8 @@ def test_the_script_csv_is_the_front_and_the_depths_are_in_particles(tmp_path):
     T0, X0 = surge_front(res)
     np.testing.assert_array_equal(T, T0)
     np.testing.assert_array_equal(X, X0)
-    per_a = 0.146 / case_config("dam_break").numerics.dx
+    cfg = case_config("dam_break")
+    per_a = cfg.tank.water_width / cfg.numerics.dx  # particles across a
     for depth in (0.05, 0.1, 0.15):
         assert f">= {depth:.2f} a deep ({round(depth * per_a)} particles)" in p.stdout
 
