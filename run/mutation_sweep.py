@@ -257,6 +257,15 @@ MUTANTS = {
         "psph/folders.py", "    except BaseException:\n        if lock is not None:\n            lock.close()\n        raise",
         "    except BaseException:\n        raise",
         ["tests/test_folder_lock.py::test_a_refused_folder_is_left_unlocked"]),
+    "study_failure_not_recorded": (
+        "run/study_lib.sh", '    *) echo "$label (exit $rc)" >> "$study/.failed"\n', "    *)\n",
+        ["tests/test_run_scripts.py::test_a_failed_study_run_ends_the_study_before_its_document"]),
+    "study_keeps_an_earlier_result": (
+        "run/study_lib.sh", '  rm -rf "${study:?}/$label"\n', '  rm -rf "${study:?}/$label/checkpoints"\n',
+        ["tests/test_run_scripts.py::test_a_failed_study_run_ends_the_study_before_its_document"]),
+    "demo_refuses_exact_names_only": (
+        "run/demo", '( ${#name} -ge 3 && $opt == "$name"* )', '$opt == "$name"',
+        ["tests/test_run_scripts.py::test_demo_refuses_options_that_would_plot_another_run"]),
 }
 
 
