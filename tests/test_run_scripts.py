@@ -3,16 +3,14 @@ fails ends before its document is rewritten (run/study_lib.sh), and run/demo
 refuses the options that would make it plot another run than its own."""
 from __future__ import annotations
 
-import os
 import re
+import shutil
 import sys
 from pathlib import Path
 
 import pytest
 
 from conftest import ROOT, mpi_env, run_job
-
-IN_CHECKOUT_VENV = Path(sys.prefix).resolve() == (ROOT / ".venv").resolve()
 
 
 @pytest.mark.parametrize("arg", ["--out=elsewhere", "--ou", "--show", "--show-config", "-h",
@@ -25,14 +23,29 @@ def test_demo_refuses_options_that_would_plot_another_run(arg, tmp_path):
     assert "[setup]" not in proc.stdout
 
 
-def study_script(study: Path) -> str:
+def study_checkout(tmp_path: Path) -> Path:
+    """A stand-in checkout for run/study_lib.sh: its copy, a run/setup that
+    does nothing, and a .venv/bin/python that is this test's interpreter (the
+    study's runs use the psph under test, also in the mutation sweep's clone)."""
+    co = tmp_path / "checkout"
+    (co / "run").mkdir(parents=True)
+    shutil.copy(ROOT / "run" / "study_lib.sh", co / "run" / "study_lib.sh")
+    (co / "run" / "setup").write_text("exit 0\n")
+    python = co / ".venv" / "bin" / "python"
+    python.parent.mkdir(parents=True)
+    python.write_text(f'#!/bin/sh\nexec "{sys.executable}" "$@"\n')
+    python.chmod(0o755)
+    return co
+
+
+def study_script(checkout: Path, study: Path) -> str:
     """A study of three short runs: one that ends, one that blows up (a
     density guard band far inside what the hydrostatic start reaches), one
     given a bad value; with run/study_lib.sh's steps in run/compare_density's
     order, the document step an echo."""
     quick = "hydrostatic --dx 0.05 --end-time 0.05 --set output.interval=0.01"
     return f"""set -euo pipefail
-source {ROOT}/run/study_lib.sh
+source {checkout}/run/study_lib.sh
 study_start out/unused {study}
 study_run "$SLOT" good {quick}
 study_run "$SLOT" blows {quick} --set numerics.cfl=1.0 --set guard.density_max=1.0105
@@ -43,7 +56,6 @@ echo WRITING THE DOCUMENT
 """
 
 
-@pytest.mark.skipif(not IN_CHECKOUT_VENV, reason="the study scripts run the checkout's .venv (run/setup)")
 def test_a_failed_study_run_ends_the_study_before_its_document(tmp_path):
     study = tmp_path / "study"
     stale = study / "bad" / "result.h5"  # an earlier study's result of the failing run's label
@@ -55,7 +67,7 @@ def test_a_failed_study_run_ends_the_study_before_its_document(tmp_path):
     match = re.fullmatch(r"shard(\d+)", cache.name)
     env["NUMBA_CACHE_DIR"], env["SLOT"] = (str(cache.parent), match.group(1)) if match else (str(cache), "0")
     script = tmp_path / "study.sh"
-    script.write_text(study_script(study))
+    script.write_text(study_script(study_checkout(tmp_path), study))
     proc = run_job(["bash", str(script)], timeout=600, env=env)
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "WRITING THE DOCUMENT" not in proc.stdout
@@ -63,4 +75,4 @@ def test_a_failed_study_run_ends_the_study_before_its_document(tmp_path):
     assert "run blows blew up (the document reports it)" in proc.stderr
     assert (study / "good" / "result.h5").is_file() and (study / "blows" / "blowup.h5").exists()
     assert not stale.exists(), "the failed run's label kept an earlier study's result"
-    assert not os.path.exists(study / ".stopped")
+    assert not (study / ".stopped").exists()
