@@ -263,6 +263,12 @@ MUTANTS = {
     "study_keeps_an_earlier_result": (
         "run/study_lib.sh", '  rm -rf "${study:?}/$label"\n', '  rm -rf "${study:?}/$label/checkpoints"\n',
         ["tests/test_run_scripts.py::test_a_failed_study_run_ends_the_study_before_its_document"]),
+    "study_without_its_stop_trap": (
+        "run/study_lib.sh", """  trap 'touch "$study/.stopped"' INT TERM\n""", "",
+        ["tests/test_run_scripts.py::test_a_sigterm_to_one_of_two_study_runs_stops_both_and_the_study"]),
+    "study_pair_waited_for_whole": (
+        "run/compare_density", "then wait -n || true; stop_if_stopped; wait;", "then wait;",
+        ["tests/test_run_scripts.py::test_a_sigterm_to_one_of_two_study_runs_stops_both_and_the_study"]),
     "demo_refuses_exact_names_only": (
         "run/demo", '( ${#name} -ge 3 && $opt == "$name"* )', '$opt == "$name"',
         ["tests/test_run_scripts.py::test_demo_refuses_options_that_would_plot_another_run"]),

@@ -24,7 +24,18 @@ study_start() {
   # run/test's two shard caches, which run/setup clears when psph changes
   numba_cache="${NUMBA_CACHE_DIR:-$here/.venv/numba-cache}"
   mkdir -p "$study"
+  # one study at a time in a folder (each run's folder is removed before it
+  # runs): the lock is held on fd 9 until the script and its runs have ended
+  exec 9>>"$study/.study.lock"
+  if ! flock -n 9; then
+    echo "${0##*/}: another study is running in $study; wait for it to end" >&2
+    exit 2
+  fi
   rm -f "$study/.stopped" "$study/.failed"
+  # a Ctrl-C (or a SIGTERM to the script) marks the study stopped instead of
+  # ending the script at once: the runs, which got the Ctrl-C too (or get a
+  # SIGTERM from stop_if_stopped), are waited for while they checkpoint
+  trap 'touch "$study/.stopped"' INT TERM
 }
 
 # Ctrl-C reaches the runs, which stop themselves (psph checkpoints and exits
@@ -32,7 +43,9 @@ study_start() {
 # stopped so leaves a mark, and stop_if_stopped ends the script instead of
 # letting it go on to the next run.  A run that fails (other than a blow-up,
 # exit 3, which the study's document reports) is listed in $study/.failed,
-# and fail_if_failed ends the script before the document is rewritten.
+# and fail_if_failed ends the script (after all its runs) before the
+# document is rewritten.
+STOP_GRACE=${STOP_GRACE:-10}  # seconds
 study_run() {  # SLOT LABEL PSPH_ARGS...: one fresh run into $study/LABEL
   local slot=$1 label=$2 rc=0
   shift 2
@@ -51,11 +64,16 @@ study_run() {  # SLOT LABEL PSPH_ARGS...: one fresh run into $study/LABEL
 
 stop_if_stopped() {
   [ -e "$study/.stopped" ] || return 0
-  # a run still going in the background (a signal reached only the other):
-  # psph itself must get the SIGTERM, to checkpoint and stop; its parent is
-  # the job's subshell
-  local job
-  for job in $(jobs -p); do pkill -TERM -P "$job" 2>/dev/null || true; done
+  # A run still going: a Ctrl-C reached it too, and it is checkpointing
+  # (a second, other signal now would abort it: psph/stop.py), so it gets
+  # STOP_GRACE seconds to end; one the signal did not reach then gets a
+  # SIGTERM of its own, sent to psph itself (its parent is the job's subshell).
+  local job waited=0
+  while [ -n "$(jobs -rp)" ] && [ "$waited" -lt "$((2 * STOP_GRACE))" ]; do
+    sleep 0.5
+    waited=$((waited + 1))
+  done
+  for job in $(jobs -rp); do pkill -TERM -P "$job" 2>/dev/null || true; done
   wait || true
   echo "${0##*/}: stopped by a signal (the runs' checkpoints are kept)" >&2
   exit 130
