@@ -39,9 +39,10 @@ study_start() {
 }
 
 # Ctrl-C reaches the runs, which stop themselves (psph checkpoints and exits
-# 4), not the script (bash leaves it to a child that handles it): a run
-# stopped so leaves a mark, and stop_if_stopped ends the script instead of
-# letting it go on to the next run.  A run that fails (other than a blow-up,
+# 4), and the script, whose trap (study_start) only marks the study stopped;
+# so does a run stopped by a signal of its own.  stop_if_stopped then stops
+# the other run and ends the script, instead of letting it go on to the next
+# run.  A run that fails (other than a blow-up,
 # exit 3, which the study's document reports) is listed in $study/.failed,
 # and fail_if_failed ends the script (after all its runs) before the
 # document is rewritten.
