@@ -97,3 +97,26 @@ def test_the_initial_pressure_is_the_exact_hydrostatic_one(gamma):
 def test_a_floating_body_breaking_a_rule_is_refused(body, words):
     with pytest.raises(ConfigError, match=words):
         cases.get("floating_body").build(case_config("floating_body", body=body))
+
+
+class _WithoutNumpysPower(np.ndarray):
+    """An array whose numpy power (``**``) refuses: numpy picks its float64
+    power by the CPU (its own SIMD code on one with AVX-512, whose last bits
+    differ from libm's), which would make the start state CPU-dependent."""
+
+    def __pow__(self, other):
+        raise AssertionError("the start density used numpy's power")
+
+
+def test_the_start_density_takes_libms_power_bit_for_bit():
+    import math
+
+    from psph.cases.geometry import hydrostatic_density
+
+    cfg = case_config("hydrostatic")
+    y = np.linspace(0.0, cfg.tank.water_depth, 257)
+    rho = hydrostatic_density(y.view(_WithoutNumpysPower), cfg.tank.water_depth, cfg)
+    f = cfg.fluid
+    libm = [f.rho0 * math.pow(1.0 + f.rho0 * f.gravity * (cfg.tank.water_depth - v) / cfg.tait_b,
+                              1.0 / f.gamma) for v in y]
+    assert np.asarray(rho).tolist() == libm

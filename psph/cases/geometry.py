@@ -8,6 +8,7 @@ spacing from the first fluid particles (DESIGN section 3).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,9 +70,16 @@ def tank_walls(width: float, height: float, dx: float, layers: int) -> tuple[np.
 
 def hydrostatic_density(y: np.ndarray, depth: float, cfg: Config) -> np.ndarray:
     """Density of the hydrostatic state, inverted from the Tait EOS:
-    rho = rho0 (1 + rho0 g (H - y) / B)^(1/gamma)."""
+    rho = rho0 (1 + rho0 g (H - y) / B)^(1/gamma).
+
+    The power is libm's (math.pow, as in the kernels), element by element,
+    not numpy's: numpy picks its float64 power by the CPU, and on one with
+    AVX-512 runs SIMD code of its own whose last bits differ from libm's,
+    so the start state, and every chaotic run from it, would depend on it."""
     f = cfg.fluid
-    return f.rho0 * (1.0 + f.rho0 * f.gravity * (depth - y) / cfg.tait_b) ** (1.0 / f.gamma)
+    base = 1.0 + f.rho0 * f.gravity * (depth - y) / cfg.tait_b
+    exponent = 1.0 / f.gamma
+    return f.rho0 * np.fromiter((math.pow(b, exponent) for b in base), dtype=float, count=base.size)
 
 
 def tank_with_water(cfg: Config, water_x: tuple[float, float], water_depth: float,
