@@ -193,7 +193,7 @@ MUTANTS = {
         "psph/cases/geometry.py", "gid=np.arange(first_gid, first_gid + n)", "gid=np.arange(n)",
         ["tests/test_geometry.py::test_built_gids_are_dense_and_unique"]),
     "initial_density_for_gamma_7": (
-        "psph/cases/geometry.py", "** (1.0 / f.gamma)", "** (1.0 / 7.0)",
+        "psph/cases/geometry.py", "exponent = 1.0 / f.gamma", "exponent = 1.0 / 7.0",
         ["tests/test_geometry.py::test_the_initial_pressure_is_the_exact_hydrostatic_one"]),
     "hydrostatic_water_fills_the_tank": (
         "psph/cases/hydrostatic.py", "(0.0, cfg.tank.water_width)", "(0.0, cfg.tank.width)",
