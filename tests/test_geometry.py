@@ -1,12 +1,14 @@
 """Tank geometry (psph.cases.geometry): the wall lattice around a tank, the
 box the cell lattice must cover, and what each case builds: the water it
 was given, at the exact hydrostatic state, with dense unique gids."""
+import math
+
 import numpy as np
 import pytest
 
 from physics_runs import case_config
 from psph import cases
-from psph.cases.geometry import tank_walls, wall_layers
+from psph.cases.geometry import hydrostatic_density, tank_walls, wall_layers
 from psph.errors import ConfigError
 from psph.exact import hydrostatic_pressure
 from psph.physics.fluid import FLUID, eos_pressure
@@ -109,10 +111,6 @@ class _WithoutNumpysPower(np.ndarray):
 
 
 def test_the_start_density_takes_libms_power_bit_for_bit():
-    import math
-
-    from psph.cases.geometry import hydrostatic_density
-
     cfg = case_config("hydrostatic")
     y = np.linspace(0.0, cfg.tank.water_depth, 257)
     rho = hydrostatic_density(y.view(_WithoutNumpysPower), cfg.tank.water_depth, cfg)
