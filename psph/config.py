@@ -126,6 +126,7 @@ READ_ONLY_WHEN: dict[str, tuple[str, tuple[Any, ...]]] = {
     "density.every": ("density.correction", ("paei", "shepard")),
     "density.paei_half_width": ("density.correction", ("paei",)),
     "density.paei_boundary": ("density.correction", ("paei",)),
+    "density.paei_fit": ("density.correction", ("paei",)),
     "density.delta": ("density.correction", ("delta",)),
     "fluid.c0_factor": ("fluid.c0", (0.0,)),  # c0 > 0 is used as given
 }

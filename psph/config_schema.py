@@ -96,6 +96,8 @@ class DensityConfig:
     # and the halo beyond the kernel's and average over ever more of the tank
     paei_half_width: float = _spec(1.0, gt=0, le=2.0, doc="PAEI element half-width in units of h")
     paei_boundary: bool = _spec(True, doc="whether wall/body particles take part in PAEI")
+    paei_fit: str = _spec("average", choices=("average", "linear"),
+                          doc="PAEI value: the seed's element average, or psph's linear fit at the particle")
     delta: float = _spec(0.1, ge=0, doc="delta-SPH diffusion coefficient (Molteni & Colagrossi 2009)")
 
 

@@ -48,6 +48,7 @@ class SolverParams:
     correction_every: int = 1
     paei_half_width: float = 0.0  # [m]
     paei_boundary: bool = False
+    paei_linear: bool = False  # density.paei_fit == "linear"
     wall_tension: bool = False  # boundary.extrapolate_boundary: negative wall pressures kept
     wall_velocity: int = WALL_RIGID  # fluid.WALL_VELOCITIES: boundary velocity in the viscous terms
     delta: float = 0.0  # delta-SPH coefficient, 0 unless correction == "delta"
@@ -74,6 +75,7 @@ class SolverParams:
                    correction=cfg.density.correction, correction_every=cfg.density.every,
                    paei_half_width=cfg.density.paei_half_width * cfg.h,
                    paei_boundary=cfg.density.paei_boundary,
+                   paei_linear=cfg.density.paei_fit == "linear",
                    wall_tension=cfg.numerics.wall_tension,
                    wall_velocity=WALL_VELOCITIES[cfg.numerics.wall_velocity],
                    delta=cfg.density.delta if cfg.density.correction == "delta" else 0.0,
@@ -186,7 +188,7 @@ def correct_density(dom: StripDomain, owned: Particles, prm: SolverParams) -> No
     if prm.correction == "paei":
         paei_density(view.x, view.y, view.rho, view.m, view.kind, view.cell, view.cell_start,
                      view.ny, view.ncols, view.x0, view.y0, view.cs, view.o0, view.o1,
-                     prm.paei_half_width, prm.paei_boundary, out)
+                     prm.paei_half_width, prm.paei_boundary, prm.paei_linear, out)
     else:
         shepard_density(view.x, view.y, view.rho, view.m, view.kind, view.cell, view.cell_start,
                         view.ny, view.ncols, view.o0, view.o1, prm.h, prm.kernel, out)

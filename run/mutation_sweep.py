@@ -54,13 +54,28 @@ MUTANTS = {
         ["tests/test_fluid.py"]),
     "paei_shape_function": (
         "psph/physics/density.py",
-        "h3 = 0.25 * (1.0 + r) * (1.0 + s)\n", "h3 = 0.25 * (1.0 - r) * (1.0 + s)\n",
+        "_SIGN_R = np.array([-1.0, 1.0, 1.0, -1.0])", "_SIGN_R = np.array([-1.0, 1.0, -1.0, -1.0])",
         ["tests/test_density.py"]),
     "paei_without_itself": (
         "psph/physics/density.py",
-        "                if kind[k] != FLUID and not use_boundary:\n                    continue\n",
-        "                if kind[k] != FLUID and not use_boundary:\n                    continue\n"
-        "                if k == i:\n                    continue\n",
+        "            if kind[k] != FLUID and not use_boundary:\n                continue\n",
+        "            if kind[k] != FLUID and not use_boundary:\n                continue\n"
+        "            if k == i:\n                continue\n",
+        ["tests/test_density.py"]),
+    "paei_linear_fit_without_the_offset": (
+        "psph/physics/density.py",
+        "value = min(max(d_bar - b * r_bar - c * s_bar, d_lo), d_hi)", "value = min(max(d_bar, d_lo), d_hi)",
+        ["tests/test_density.py"]),
+    "paei_linear_fit_unclipped": (
+        "psph/physics/density.py",
+        "value = min(max(d_bar - b * r_bar - c * s_bar, d_lo), d_hi)", "value = d_bar - b * r_bar - c * s_bar",
+        ["tests/test_density.py"]),
+    "paei_linear_fit_without_the_collinear_guard": (
+        "psph/physics/density.py",
+        "if c_rr > 0.0 and c_ss > 0.0 and det > COLLINEAR * c_rr * c_ss:", "if c_rr > 0.0 and c_ss > 0.0:",
+        ["tests/test_density.py"]),
+    "paei_fit_not_passed": (
+        "psph/solver.py", "                   paei_linear=cfg.density.paei_fit == \"linear\",\n", "",
         ["tests/test_density.py"]),
     "paei_boundary_not_passed": (
         "psph/solver.py", "                   paei_boundary=cfg.density.paei_boundary,\n", "",

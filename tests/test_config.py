@@ -73,6 +73,7 @@ def test_bare_string_override():
     ({"numerics": {"kernel": "gauss"}}, ["numerics.kernel", "'wendland'", "'cubic'"]),
     ({"output": {"diagnostics_every": 2.5}}, ["output.diagnostics_every", "integer"]),
     ({"density": {"paei_boundary": 1}}, ["density.paei_boundary", "true or false"]),
+    ({"density": {"paei_fit": "quadratic"}}, ["density.paei_fit", "'average'", "'linear'"]),
     ({"run": {"max_steps": True}}, ["run.max_steps", "integer"]),
     ({"tank": {"water_width": 9.0}}, ["tank.water_width", "tank.width"]),
     ({"numerics": {"dx": 0.2}}, ["numerics.dx", "too coarse"]),
@@ -138,6 +139,8 @@ def test_bad_values_name_key_and_allowed(sections, words):
      ["density.paei_half_width = 2.0", "density.correction = 'paei'", "'shepard' would ignore"]),
     ("hydrostatic", {"density": {"correction": "none", "paei_boundary": False}},
      ["density.paei_boundary = False", "density.correction = 'paei'"]),
+    ("hydrostatic", {"density": {"correction": "shepard", "paei_fit": "linear"}},
+     ["density.paei_fit = 'linear'", "density.correction = 'paei'", "'shepard' would ignore"]),
     ("hydrostatic", {"fluid": {"c0": 40.0, "c0_factor": 12.0}},
      ["fluid.c0_factor = 12.0", "fluid.c0 = 0.0", "fluid.c0 = 40.0 would ignore"]),
 ])
@@ -156,6 +159,7 @@ def test_setting_the_configuration_would_not_read_is_refused(case, sections, wor
     ("hydrostatic", "gate", "speed", 0.0),
     ("dam_break", "density", "every", 20),  # paei reads it
     ("dam_break", "density", "paei_half_width", 2.0),
+    ("hydrostatic", "density", "paei_fit", "linear"),
     ("hydrostatic", "fluid", "c0_factor", 12.0),  # read, as fluid.c0 = 0
 ])
 def test_settings_the_configuration_reads_are_accepted(case, section, key, value):

@@ -43,11 +43,11 @@ def view_of(parts, radius):
     return owned, dom.build_view(owned, owned.vx, owned.vy, owned.rho)
 
 
-def run_paei(view, a, boundary):
+def run_paei(view, a, boundary, linear=False):
     out = np.empty(view.o1 - view.o0)
     paei_density(view.x, view.y, view.rho, view.m, view.kind, view.cell, view.cell_start,
                  view.ny, view.ncols, view.x0, view.y0, view.cs, view.o0, view.o1, a, boundary,
-                 out)
+                 linear, out)
     return out
 
 
@@ -58,14 +58,15 @@ def brute_members(view, i, a, boundary):
     return np.nonzero(inside)[0]
 
 
+@pytest.mark.parametrize("linear", [False, True])
 @pytest.mark.parametrize("boundary", [False, True])
 @pytest.mark.parametrize("half_width_h", [1.0, 2.0])
-def test_uniform_density_reproduced_to_round_off(boundary, half_width_h):
+def test_uniform_density_reproduced_to_round_off(boundary, half_width_h, linear):
     parts = lattice_block(jitter=0.3)
     a = half_width_h * H
     owned, view = view_of(parts, max(a, 2 * H))
     view.rho[:] = 1012.345
-    out = run_paei(view, a, boundary)
+    out = run_paei(view, a, boundary, linear)
     fluid = owned.kind == 0
     # interior, free surface (top, right) and the wall corner are all in the block
     assert np.max(np.abs(out[fluid] - 1012.345)) <= 4 * np.spacing(1012.345)
@@ -90,14 +91,17 @@ def test_matches_brute_force_and_is_convex(boundary):
         assert lo - 1e-9 <= out[i - view.o0] <= hi + 1e-9
 
 
-def test_noise_reduction_factor_from_the_weights():
+@pytest.mark.parametrize("linear", [False, True])
+def test_noise_reduction_factor_from_the_weights(linear):
     """iid noise of variance sigma^2 becomes noise of variance sigma^2
     sum_k w_k^2 (w: the particle's PAEI weights), exactly in expectation:
     over R noise fields the measured factor sqrt(sum (rho - rho0)^2 /
     sum noise^2) over the interior must match sqrt(mean_i sum_k w_ik^2).
     Statistical tolerance: R = 40 fields of ~300 independent elements give
     ~12,000 independent samples, a relative error of the variance of
-    sqrt(2/12000) = 1.3%, of the factor 0.65%: 3% is 4.6 sigma."""
+    sqrt(2/12000) = 1.3%, of the factor 0.65%: 3% is 4.6 sigma.  The linear
+    fit has the same factor inside a regular lattice: every element there
+    is symmetric (r_bar = s_bar = 0), where the fit's value is the average."""
     rng = np.random.default_rng(8)
     parts = lattice_block(nx=36, ny=28, walls=False, seed=8)
     a = 1.0 * H
@@ -108,7 +112,7 @@ def test_noise_reduction_factor_from_the_weights():
     for _ in range(40):
         noise = rng.uniform(-0.01, 0.01, view.n) * 1000.0  # amplitude 1 %
         view.rho[:] = 1000.0 + noise
-        out = run_paei(view, a, False)
+        out = run_paei(view, a, False, linear)
         smoothed += np.sum((out[interior - view.o0] - 1000.0) ** 2)
         raw += np.sum(noise[interior] ** 2)
     measured = np.sqrt(smoothed / raw)
@@ -117,6 +121,9 @@ def test_noise_reduction_factor_from_the_weights():
                                  for i in interior]))
     print(f"PAEI noise reduction: measured {measured:.4f}, predicted {predicted:.4f}")
     assert measured == pytest.approx(predicted, rel=0.03)
+    if linear:  # and not only statistically: the same numbers to round-off
+        np.testing.assert_allclose(out[interior - view.o0], run_paei(view, a, False)[interior - view.o0],
+                                   rtol=1e-13, atol=0)
 
 
 def test_shepard_reproduces_uniform_density():
@@ -213,6 +220,32 @@ def test_members_on_cell_edges_are_not_lost(boundary):
     np.testing.assert_allclose(out[fluid - view.o0], ref, rtol=1e-13, atol=0)
 
 
+def hydrostatic_start_pass(fit):
+    """One pass of the solver's PAEI (density.paei_fit = fit) on the default
+    hydrostatic start: the pressure change of each particle, the rows away
+    from the side walls (no wall in their element) that are the top row and
+    the inner ones, and rho0 g dx."""
+    from physics_runs import case_config
+    from psph.runner import set_up
+    from psph.solver import correct_density, initialise
+
+    cfg = case_config("hydrostatic", density={"paei_fit": fit})
+    setup, dom, prm = set_up(cfg, Comm(MPI.COMM_SELF))
+    assert prm.paei_half_width == pytest.approx(1.5 * cfg.numerics.dx)  # the case in point
+    assert prm.paei_linear == (fit == "linear")
+    o = initialise(dom, setup.particles, prm).owned
+    before = o.rho.copy()
+    correct_density(dom, o, prm)
+    pressure = lambda rho: prm.b * ((rho / prm.rho0) ** prm.gamma - 1.0)
+    dp = pressure(o.rho) - pressure(before)
+    dx = cfg.numerics.dx
+    away = (o.kind == 0) & (o.x > 4 * dx) & (o.x < cfg.tank.width - 4 * dx)
+    top = away & (o.y > cfg.tank.water_depth - dx)
+    inner = away & (o.y < cfg.tank.water_depth - 3 * dx) & (o.y > 4 * dx)
+    assert top.sum() > 10 and inner.sum() > 100
+    return dp, top, inner, cfg.fluid.rho0 * cfg.fluid.gravity * dx
+
+
 def test_paei_free_surface_bias_on_the_hydrostatic_start():
     """At the free surface the element is half filled.  On a linear field
     the bilinear weights give the top row (half-width 1.5 dx: its members
@@ -220,24 +253,118 @@ def test_paei_free_surface_bias_on_the_hydrostatic_start():
     above): top nodes (3 rho_0 + rho_1)/4, bottom nodes (3 rho_0 + 5
     rho_1)/8, centre (9 rho_0 + 7 rho_1)/16, so the top row moves by 7/16
     of the one-row step rho_1 - rho_0: a pressure rise of 7/16 rho0 g dx.
-    Interior rows, with members on both sides, keep a linear field.  One
-    pass of the solver's correction on the default hydrostatic start."""
-    from physics_runs import case_config
-    from psph.runner import set_up
-    from psph.solver import correct_density, initialise
-
-    cfg = case_config("hydrostatic")
-    setup, dom, prm = set_up(cfg, Comm(MPI.COMM_SELF))
-    assert prm.paei_half_width == pytest.approx(1.5 * cfg.numerics.dx)  # the case in point
-    o = initialise(dom, setup.particles, prm).owned
-    before = o.rho.copy()
-    correct_density(dom, o, prm)
-    pressure = lambda rho: prm.b * ((rho / prm.rho0) ** prm.gamma - 1.0)
-    dp = pressure(o.rho) - pressure(before)
-    dx, g = cfg.numerics.dx, cfg.fluid.gravity
-    away = (o.kind == 0) & (o.x > 4 * dx) & (o.x < cfg.tank.width - 4 * dx)  # no wall in the element
-    top = away & (o.y > cfg.tank.water_depth - dx)
-    inner = away & (o.y < cfg.tank.water_depth - 3 * dx) & (o.y > 4 * dx)
+    Interior rows, with members on both sides, keep a linear field."""
+    dp, top, inner, rho0_g_dx = hydrostatic_start_pass("average")
     # to first order in the density step (the Tait EOS and the masses rho dx^2 are not linear)
-    assert dp[top] == pytest.approx(7 / 16 * cfg.fluid.rho0 * g * dx, rel=1e-3)
-    assert np.abs(dp[inner]).max() < 1e-3 * cfg.fluid.rho0 * g * dx
+    assert dp[top] == pytest.approx(7 / 16 * rho0_g_dx, rel=1e-3)
+    assert np.abs(dp[inner]).max() < 1e-3 * rho0_g_dx
+
+
+def test_linear_fit_on_the_hydrostatic_start_has_no_free_surface_bias():
+    """The same pass with density.paei_fit = "linear": the start's density
+    is linear in depth to first order, and the fitted plane's value at the
+    particle is the particle's own, in the top row as inside.  The seed's
+    bound for the inner rows (test above), now for the top row too (the fit
+    meets the Tait EOS's curvature: ~0.1 Pa of the 0.25 Pa allowed)."""
+    dp, top, inner, rho0_g_dx = hydrostatic_start_pass("linear")
+    assert np.abs(dp[top]).max() < 1e-3 * rho0_g_dx
+    assert np.abs(dp[inner]).max() < 1e-3 * rho0_g_dx
+
+
+def linear_field(view):
+    """A density varying by 1 % across the block in x and 2 % in y."""
+    return 1000.0 * (1 + 0.01 * view.x / (30 * DX) - 0.02 * view.y / (20 * DX))
+
+
+@pytest.mark.parametrize("boundary", [False, True])
+def test_linear_fit_reproduces_a_linear_field(boundary):
+    """Jittered lattice, masses varying by +-20 %, interior, free surfaces
+    (top, right) and the wall corner: the fit returns each particle's own
+    density to round-off (the 2 x 2 solve of differences d = rho_k - rho_i
+    of ~10 kg/m3 at ~1e-16 relative: 1e-12 relative is far above it), while
+    the seed's average is off at the free surfaces by a fraction of the
+    field's change over the element (~1e-3 relative)."""
+    rng = np.random.default_rng(5)
+    parts = lattice_block(jitter=0.3, seed=5)
+    owned, view = view_of(parts, 2 * H)
+    view.m[:] *= 1 + rng.uniform(-0.2, 0.2, view.n)
+    view.rho[:] = linear_field(view)
+    fluid = np.nonzero(view.kind[view.o0:view.o1] == 0)[0] + view.o0
+    fitted = run_paei(view, H, boundary, linear=True)
+    np.testing.assert_allclose(fitted[fluid - view.o0], view.rho[fluid], rtol=1e-12, atol=0)
+    seed = run_paei(view, H, boundary)
+    assert np.max(np.abs(seed[fluid - view.o0] / view.rho[fluid] - 1)) > 1e-4  # else the test is void
+
+
+def weighted_plane_at_particle(view, i, a, boundary):
+    """Reference for the linear fit, by numpy's least squares: the plane
+    rho = c0 + c1 r + c2 s minimising sum_k w_k (plane(r_k, s_k) - rho_k)^2
+    with the seed's weights w_k (paei_weights), evaluated at r = s = 0 (c0),
+    before clipping; and the members' density range."""
+    members = brute_members(view, i, a, boundary)
+    w = paei_weights(view.x, view.y, view.m, i, members, a)
+    r = (view.x[members] - view.x[i]) / a
+    s = (view.y[members] - view.y[i]) / a
+    rho = view.rho[members]
+    sw = np.sqrt(w)
+    design = np.stack([np.ones_like(r), r, s], axis=1) * sw[:, None]
+    coef = np.linalg.lstsq(design, (rho - view.rho[i]) * sw, rcond=None)[0]
+    return view.rho[i] + coef[0], rho.min(), rho.max()
+
+
+@pytest.mark.parametrize("boundary", [False, True])
+def test_linear_fit_matches_least_squares_and_stays_in_range(boundary):
+    """A linear field plus 1 % noise on a jittered block: each fluid
+    particle's result is numpy's weighted least-squares plane at the
+    particle, clipped to its members' [min, max].  Tolerance: both solve
+    the same well-conditioned 3 x 3 problem (numpy by SVD) on differences
+    of ~10 kg/m3: 1e-11 kg/m3 is a round-off bound.  (On this block no
+    value needs the clip: the test below makes one that does.)"""
+    rng = np.random.default_rng(6)
+    parts = lattice_block(jitter=0.25, seed=6)
+    owned, view = view_of(parts, 2 * H)
+    view.rho[:] = linear_field(view) + rng.uniform(-10, 10, view.n)
+    out = run_paei(view, H, boundary, linear=True)
+    fluid = np.nonzero(view.kind[view.o0:view.o1] == 0)[0] + view.o0
+    for i in fluid:
+        plane, lo, hi = weighted_plane_at_particle(view, i, H, boundary)
+        assert out[i - view.o0] == pytest.approx(min(max(plane, lo), hi), abs=1e-11)
+
+
+def test_linear_fit_is_clipped_to_the_members_range():
+    """Four particles on a square, densities 1000, 1000, 1000 and 1010 (the
+    last at the far corner from the first).  Any plane through them misses
+    (e.g. with equal weights it is 1000 + 10 (r + s - 1/2)/2 per dx step,
+    -2.5 at the first corner): the first particle's fitted value lies below
+    the members' least density, and the result is that least density."""
+    x = np.array([0.0, DX, 0.0, DX]) + 10 * DX
+    y = np.array([0.0, 0.0, DX, DX]) + 10 * DX
+    parts = Particles.from_arrays(x=x, y=y, rho=np.array([1000.0, 1000.0, 1000.0, 1010.0]),
+                                  m=np.full(4, 1000.0 * DX * DX), kind=np.zeros(4, np.int8),
+                                  gid=np.arange(4, dtype=np.int64))
+    owned, view = view_of(parts, 2 * H)
+    out = run_paei(view, H, False, linear=True)
+    first = int(np.nonzero(view.gid == 0)[0][0])
+    plane, lo, hi = weighted_plane_at_particle(view, first, H, False)
+    assert plane < lo - 1.0  # the unclipped fit is out of range: not void
+    assert out[first - view.o0] == lo == 1000.0
+
+
+def test_linear_fit_keeps_the_average_on_collinear_members():
+    """A single diagonal line of particles (a splash's filament): the
+    members' (r, s) are collinear, the plane's slope across the line is
+    undetermined (its determinant is zero but for round-off: r and s come
+    from different coordinates), and the fit keeps the seed's average (to
+    round-off: the two sum differently) instead of dividing by it."""
+    n = 12
+    x = (np.arange(n) + 0.5) * DX
+    y = x + 0.3 * DX
+    parts = Particles.from_arrays(x=x, y=y, rho=1000.0 + 3.0 * np.arange(n) ** 2,
+                                  m=np.full(n, 1000.0 * DX * DX), kind=np.zeros(n, np.int8),
+                                  gid=np.arange(n, dtype=np.int64))
+    owned, view = view_of(parts, 2 * H)
+    fitted = run_paei(view, H, False, linear=True)
+    seed = run_paei(view, H, False)
+    assert np.all(np.isfinite(fitted))
+    np.testing.assert_allclose(fitted, seed, rtol=1e-13, atol=0)
+    assert np.any(seed != view.rho[view.o0:view.o1])  # the average changed them: not void

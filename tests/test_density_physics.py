@@ -72,3 +72,23 @@ def test_the_dam_break_walls_hold_the_run_up_jet(dam_runs):
         print(f"{path.parent.name}: the jet reached y = {highest / a:.2f} a")
         # 4a: the walls' old height, which the jet overtopped (README, Cases)
         assert 4 * a < highest < H
+
+
+def test_paei_linear_fit_keeps_the_still_tank_still(tmp_path):
+    """The seed's PAEI raises the top row's density at every pass (the
+    half-filled element's bias, tests/test_density.py), and the free
+    surface climbs: at dx = 0.05 m its highest particle is 0.84 dx above
+    its start at 10 s (docs/long_runs.md).  The linear fit has no such
+    bias, so the foundation issue's hydrostatic criteria (mean error within
+    2 % of rho0 g H, free surface within half a spacing of its start) hold
+    at 10 s, five times the time they are checked at in test_hydrostatic."""
+    from hydrostatic import pressure_errors, surface_rise  # postproc/hydrostatic.py
+
+    cfg = case_config("hydrostatic", numerics={"dx": 0.05}, run={"end_time": 10.0},
+                      density={"paei_fit": "linear"}, output={"interval": 1.0})
+    path = run(cfg, tmp_path)
+    rise, err = surface_rise(path), pressure_errors(path)
+    print(rise, {k: err[k] for k in ("time", "mean_abs", "rms", "max")})
+    assert rise["time"] == pytest.approx(10.0)
+    assert abs(rise["highest"]) < 0.5 and abs(rise["top_row"]) < 0.5
+    assert err["mean_abs"] <= 0.02

@@ -66,6 +66,7 @@ HOSTILE = [
     math.nan, math.inf, -math.inf, np.float64(0.01), np.int64(3), np.nan,
     True, False, None, "", " ", "x" * 100_000, "a\nb", "\x00", "\udcff", "\u2028", "0.01", "nan",
     "wendland", "cubic", "monaghan", "sum", "paei", "none", "delta", "shepard", "dam_break",
+    "average", "linear",
     [], [1, 2], [[[]]], DEEP_LIST, {}, {"a": 1}, DEEP_DICT, (1,), {1, 2}, b"\xff",
     datetime.datetime(1979, 5, 27), datetime.date(2000, 1, 1), datetime.time(7, 32),
     object(),

@@ -66,6 +66,14 @@ def test_every_correction_is_rank_independent(tmp_path_factory, correction):
     assert_identical(paths[1], paths[2])
 
 
+def test_paei_linear_fit_is_rank_independent(tmp_path_factory):
+    paths = run_ranks(tmp_path_factory.mktemp("paei_linear"), "paei", (1, 2),
+                      extra=("--set", "density.paei_fit=linear"))
+    assert_identical(paths[1], paths[2])
+    with h5py.File(paths[1], "r") as f:  # the fit was the one run
+        assert "paei_fit = \"linear\"" in f.attrs["config"]
+
+
 @pytest.fixture(scope="module")
 def body_runs(tmp_path_factory):
     """The floating body (default walls: rigid) on 1 and 2 ranks."""
