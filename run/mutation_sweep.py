@@ -64,15 +64,27 @@ MUTANTS = {
         ["tests/test_density.py"]),
     "paei_linear_fit_without_the_offset": (
         "psph/physics/density.py",
-        "value = min(max(d_bar - b * r_bar - c * s_bar, d_lo), d_hi)", "value = min(max(d_bar, d_lo), d_hi)",
+        "        return d_bar - b * r_bar - c * s_bar\n", "        return d_bar\n",
         ["tests/test_density.py"]),
     "paei_linear_fit_unclipped": (
         "psph/physics/density.py",
-        "value = min(max(d_bar - b * r_bar - c * s_bar, d_lo), d_hi)", "value = d_bar - b * r_bar - c * s_bar",
+        "return rho_i + min(max(value, d_lo), d_hi)", "return rho_i + value",
+        ["tests/test_density.py"]),
+    "paei_linear_fit_without_the_upper_clip": (
+        "psph/physics/density.py",
+        "return rho_i + min(max(value, d_lo), d_hi)", "return rho_i + max(value, d_lo)",
         ["tests/test_density.py"]),
     "paei_linear_fit_without_the_collinear_guard": (
         "psph/physics/density.py",
         "if c_rr > 0.0 and c_ss > 0.0 and det > COLLINEAR * c_rr * c_ss:", "if c_rr > 0.0 and c_ss > 0.0:",
+        ["tests/test_density.py"]),
+    "paei_linear_fit_with_a_too_strict_collinear_guard": (
+        "psph/physics/density.py", "COLLINEAR = 1e-8\n", "COLLINEAR = 1e-3\n",
+        ["tests/test_density.py"]),
+    "paei_linear_fit_averages_collinear_members": (
+        "psph/physics/density.py",
+        "    return d_bar - (ur * c_rd + us * c_sd) / c_tt * (ur * r_bar + us * s_bar)\n",
+        "    return d_bar\n",
         ["tests/test_density.py"]),
     "paei_fit_not_passed": (
         "psph/solver.py", "                   paei_linear=cfg.density.paei_fit == \"linear\",\n", "",

@@ -331,40 +331,73 @@ def test_linear_fit_matches_least_squares_and_stays_in_range(boundary):
         assert out[i - view.o0] == pytest.approx(min(max(plane, lo), hi), abs=1e-11)
 
 
-def test_linear_fit_is_clipped_to_the_members_range():
-    """Four particles on a square, densities 1000, 1000, 1000 and 1010 (the
-    last at the far corner from the first).  Any plane through them misses
-    (e.g. with equal weights it is 1000 + 10 (r + s - 1/2)/2 per dx step,
-    -2.5 at the first corner): the first particle's fitted value lies below
-    the members' least density, and the result is that least density."""
+@pytest.mark.parametrize("odd", [1010.0, 990.0])
+def test_linear_fit_is_clipped_to_the_members_range(odd):
+    """Four particles on a square, densities 1000, 1000, 1000 and odd (the
+    last at the far corner from the first).  No plane goes through them
+    (e.g. with equal weights it is 1000 + (odd - 1000)(r + s - 1/2)/2 per dx
+    step, 1000 - (odd - 1000)/4 at the first corner): the first particle's
+    fitted value lies beyond the members' range, below it for odd = 1010,
+    above it for 990, and the result is the range's near end, 1000."""
     x = np.array([0.0, DX, 0.0, DX]) + 10 * DX
     y = np.array([0.0, 0.0, DX, DX]) + 10 * DX
-    parts = Particles.from_arrays(x=x, y=y, rho=np.array([1000.0, 1000.0, 1000.0, 1010.0]),
+    parts = Particles.from_arrays(x=x, y=y, rho=np.array([1000.0, 1000.0, 1000.0, odd]),
                                   m=np.full(4, 1000.0 * DX * DX), kind=np.zeros(4, np.int8),
                                   gid=np.arange(4, dtype=np.int64))
     owned, view = view_of(parts, 2 * H)
     out = run_paei(view, H, False, linear=True)
     first = int(np.nonzero(view.gid == 0)[0][0])
     plane, lo, hi = weighted_plane_at_particle(view, first, H, False)
-    assert plane < lo - 1.0  # the unclipped fit is out of range: not void
-    assert out[first - view.o0] == lo == 1000.0
+    near_end = lo if odd > 1000 else hi
+    assert abs(plane - near_end) > 1.0 and not lo <= plane <= hi  # out of range: not void
+    assert out[first - view.o0] == near_end == 1000.0
 
 
-def test_linear_fit_keeps_the_average_on_collinear_members():
-    """A single diagonal line of particles (a splash's filament): the
-    members' (r, s) are collinear, the plane's slope across the line is
-    undetermined (its determinant is zero but for round-off: r and s come
-    from different coordinates), and the fit keeps the seed's average (to
-    round-off: the two sum differently) instead of dividing by it."""
-    n = 12
-    x = (np.arange(n) + 0.5) * DX
-    y = x + 0.3 * DX
-    parts = Particles.from_arrays(x=x, y=y, rho=1000.0 + 3.0 * np.arange(n) ** 2,
-                                  m=np.full(n, 1000.0 * DX * DX), kind=np.zeros(n, np.int8),
-                                  gid=np.arange(n, dtype=np.int64))
-    owned, view = view_of(parts, 2 * H)
+def diagonal_rows(offsets, rho_of):
+    """Rows of 12 particles along the diagonal y = x + 0.3 dx (a splash's
+    filament), shifted across it by the given offsets [dx], density
+    rho_of(x, y)."""
+    t = (np.arange(12) + 0.5) * DX
+    x = np.concatenate([t - o * DX / np.sqrt(2) for o in offsets])
+    y = np.concatenate([t + 0.3 * DX + o * DX / np.sqrt(2) for o in offsets])
+    n = x.size
+    parts = Particles.from_arrays(x=x, y=y, rho=rho_of(x, y), m=np.full(n, 1000.0 * DX * DX),
+                                  kind=np.zeros(n, np.int8), gid=np.arange(n, dtype=np.int64))
+    return view_of(parts, 2 * H)[1]
+
+
+def test_linear_fit_on_collinear_members_fits_their_line():
+    """One diagonal row: the members' (r, s) are collinear, the plane's slope
+    across the row is undetermined (its determinant is zero but for
+    round-off: r and s come from different coordinates), and the fit is the
+    weighted least-squares line along the row (numpy's, on t = distance
+    along it; tolerance as in the plane's test), clipped; a density linear
+    along the row is reproduced, which the seed's average is not."""
+    view = diagonal_rows([0.0], lambda x, y: 1000.0 + 3.0 * ((x + y) / DX) ** 2)
+    out = run_paei(view, H, False, linear=True)
+    for i in range(view.o0, view.o1):
+        members = brute_members(view, i, H, False)
+        w = paei_weights(view.x, view.y, view.m, i, members, H)
+        t = ((view.x[members] - view.x[i]) + (view.y[members] - view.y[i])) / (np.sqrt(2) * H)
+        rho = view.rho[members]
+        sw = np.sqrt(w)
+        coef = np.linalg.lstsq(np.stack([np.ones_like(t), t], axis=1) * sw[:, None],
+                               (rho - view.rho[i]) * sw, rcond=None)[0]
+        line = min(max(view.rho[i] + coef[0], rho.min()), rho.max())
+        assert out[i - view.o0] == pytest.approx(line, abs=1e-11)
+    view = diagonal_rows([0.0], lambda x, y: 1000.0 + 2.0 * (x + y) / DX)
+    fitted, seed = run_paei(view, H, False, linear=True), run_paei(view, H, False)
+    own = view.rho[view.o0:view.o1]
+    np.testing.assert_allclose(fitted, own, rtol=1e-12, atol=0)
+    assert np.max(np.abs(seed - own)) > 1.0  # the ends' average is off: not void
+
+
+def test_linear_fit_on_a_thin_cloud_is_the_plane():
+    """Two diagonal rows 0.01 dx apart: 1 - corr(r, s)^2 is ~1e-5, far above
+    COLLINEAR, and a linear field is reproduced to round-off (its loss,
+    eps/delta^2 relative, is ~1e-12 here: rtol 1e-10); a guard so strict
+    that it took these members for a line would fit along it and miss the
+    field's change across the rows."""
+    view = diagonal_rows([0.0, 0.01], lambda x, y: 1000.0 * (1 + 0.3 * (x - 2 * y)))
     fitted = run_paei(view, H, False, linear=True)
-    seed = run_paei(view, H, False)
-    assert np.all(np.isfinite(fitted))
-    np.testing.assert_allclose(fitted, seed, rtol=1e-13, atol=0)
-    assert np.any(seed != view.rho[view.o0:view.o1])  # the average changed them: not void
+    np.testing.assert_allclose(fitted, view.rho[view.o0:view.o1], rtol=1e-10, atol=0)

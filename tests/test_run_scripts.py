@@ -205,4 +205,6 @@ def test_compare_density_refuses_a_part_of_a_study_whose_other_results_are_absen
     (study / "hydro_delta" / "result.h5").touch()
     proc = run_job(cmd, timeout=60, env=env)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert [label for label, _, _ in starts(log)] == ["dam_paei"]
+    # ONLY is a prefix: dam_paei and dam_paei_linear (started two at a time, in either order)
+    assert sorted(label for label, _, _ in starts(log)) == sorted(
+        label for label in labels if label.startswith("dam_paei")) == ["dam_paei", "dam_paei_linear"]

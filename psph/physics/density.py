@@ -69,11 +69,13 @@ N_NODE_SUMS = 10
 # The linear fit's 2 x 2 normal matrix C (the members' weighted covariance of
 # (r, s)) is singular when the members lie on a line (two members; a
 # filament).  det C / (C_rr C_ss) = 1 - corr(r, s)^2 is computed with an
-# error of a few eps, so below COLLINEAR the matrix is taken as singular and
-# the element average kept; above it the slopes carry at least ~8 correct
-# digits.  (The fitted value is invariant under affine maps of (r, s), so a
-# thin but not straight cloud of members is no worse conditioned than a
-# round one: only this numerical limit is needed.)
+# error of a few eps (relative to C_rr C_ss), so below COLLINEAR the members
+# are taken as lying on a line and fitted along it; above it the plane's
+# slopes carry at least ~8 correct digits.  (In exact arithmetic the fitted
+# value does not change under affine maps of (r, s), so a cloud that is
+# thin along an axis is as well conditioned as a round one; a thin cloud
+# across the axes, of width delta, loses digits as eps/delta^2, which this
+# bound limits.)
 COLLINEAR = 1e-8
 
 
@@ -136,6 +138,32 @@ def _weighted_moment(sums, q):
 
 
 @njit(cache=True)
+def _fit_offset(r_bar, s_bar, d_bar, c_rr, c_rs, c_ss, c_rd, c_sd):
+    """d = rho - rho_i at the particle (r = s = 0) of the weighted
+    least-squares fit through the members (moments: _linear_fit_at_particle):
+    the plane when the members span the plane; else the line they lie on,
+    which passes through the particle (one of them), with direction u (a
+    row of the rank-one C) and coordinate t = u.(r, s):
+        d = d_bar + beta (t - t_bar),  beta = C_td / C_tt,
+    C_tt = u^T C u, C_td = u.(C_rd, C_sd); else (i alone) d_bar."""
+    det = c_rr * c_ss - c_rs * c_rs
+    if c_rr > 0.0 and c_ss > 0.0 and det > COLLINEAR * c_rr * c_ss:
+        b = (c_ss * c_rd - c_rs * c_sd) / det
+        c = (c_rr * c_sd - c_rs * c_rd) / det
+        return d_bar - b * r_bar - c * s_bar
+    ur, us = (c_rr, c_rs) if c_rr >= c_ss else (c_rs, c_ss)
+    norm = math.sqrt(ur * ur + us * us)
+    if norm == 0.0:
+        return d_bar
+    ur /= norm
+    us /= norm
+    c_tt = ur * ur * c_rr + 2.0 * ur * us * c_rs + us * us * c_ss
+    if c_tt <= 0.0:
+        return d_bar
+    return d_bar - (ur * c_rd + us * c_sd) / c_tt * (ur * r_bar + us * s_bar)
+
+
+@njit(cache=True)
 def _linear_fit_at_particle(sums, rho_i, d_lo, d_hi):
     """psph's linear variant: the value at the particle (r = s = 0) of the
     least-squares plane rho = rho_i + d_bar + b (r - r_bar) + c (s - s_bar)
@@ -145,24 +173,20 @@ def _linear_fit_at_particle(sums, rho_i, d_lo, d_hi):
         rho_i <- rho_i + d_bar - b r_bar - c s_bar.
     A linear density field is reproduced exactly wherever the members span
     the plane (next to a free surface, where the seed's average is biased);
-    on a symmetric element (r_bar = s_bar = 0) it is the seed's average.
-    Near-collinear members (COLLINEAR) keep the average; the result is
-    clipped to the members' [min, max], which a linear field's rho_i is in."""
+    where the weighted first moments vanish (r_bar = s_bar = 0) it is the
+    seed's average.  Members on a line (COLLINEAR) are fitted along it
+    (_fit_offset).  The result is clipped to the members' [min, max], which
+    a linear field's rho_i is in."""
     r_bar = _weighted_moment(sums, _R)
     s_bar = _weighted_moment(sums, _S)
     d_bar = _weighted_moment(sums, _D)
-    c_rr = _weighted_moment(sums, _RR) - r_bar * r_bar
-    c_rs = _weighted_moment(sums, _RS) - r_bar * s_bar
-    c_ss = _weighted_moment(sums, _SS) - s_bar * s_bar
-    c_rd = _weighted_moment(sums, _RD) - r_bar * d_bar
-    c_sd = _weighted_moment(sums, _SD) - s_bar * d_bar
-    det = c_rr * c_ss - c_rs * c_rs
-    value = d_bar
-    if c_rr > 0.0 and c_ss > 0.0 and det > COLLINEAR * c_rr * c_ss:
-        b = (c_ss * c_rd - c_rs * c_sd) / det
-        c = (c_rr * c_sd - c_rs * c_rd) / det
-        value = min(max(d_bar - b * r_bar - c * s_bar, d_lo), d_hi)
-    return rho_i + value
+    value = _fit_offset(r_bar, s_bar, d_bar,
+                        _weighted_moment(sums, _RR) - r_bar * r_bar,
+                        _weighted_moment(sums, _RS) - r_bar * s_bar,
+                        _weighted_moment(sums, _SS) - s_bar * s_bar,
+                        _weighted_moment(sums, _RD) - r_bar * d_bar,
+                        _weighted_moment(sums, _SD) - s_bar * d_bar)
+    return rho_i + min(max(value, d_lo), d_hi)
 
 
 @njit(cache=True)
