@@ -48,9 +48,8 @@ def compile_kernels() -> None:
     fluid_rates(x, y, z, z, f, p, f, kind, cell, cs, 1, 1, 0, n,
                 0.1, 0, 1.0, 0.01, 1e-6, 0.0, -1.0, 0, 0.1, 1, z, z,
                 z.copy(), z.copy(), z.copy())
-    for linear in (False, True):
-        paei_density(x, y, f, f, kind, cell, cs, 1, 1, 0.0, 0.0, 1.0, 0, n, 0.2, False, linear,
-                     z.copy())
+    # one compiled specialisation serves both fits (`linear` is a bool argument)
+    paei_density(x, y, f, f, kind, cell, cs, 1, 1, 0.0, 0.0, 1.0, 0, n, 0.2, False, True, z.copy())
     shepard_density(x, y, f, f, kind, cell, cs, 1, 1, 0, n, 0.1, 0, z.copy())
     half_kick(z.copy(), z.copy(), f.copy(), z, z, z, kind, 0.1)
     kick_drift(x, y, z, z, f, z, z, z, kind, 0.1)
