@@ -296,18 +296,21 @@ def test_linear_fit_reproduces_a_linear_field(boundary):
     assert np.max(np.abs(seed[fluid - view.o0] / view.rho[fluid] - 1)) > 1e-4  # else the test is void
 
 
-def weighted_plane_at_particle(view, i, a, boundary):
+def weighted_plane_at_particle(view, i, a, boundary, along_diagonal=False):
     """Reference for the linear fit, by numpy's least squares: the plane
     rho = c0 + c1 r + c2 s minimising sum_k w_k (plane(r_k, s_k) - rho_k)^2
     with the seed's weights w_k (paei_weights), evaluated at r = s = 0 (c0),
-    before clipping; and the members' density range."""
+    before clipping; and the members' density range.  ``along_diagonal``:
+    the line rho = c0 + c1 t instead, t = (r + s)/sqrt(2) (members on the
+    diagonal through the particle)."""
     members = brute_members(view, i, a, boundary)
     w = paei_weights(view.x, view.y, view.m, i, members, a)
     r = (view.x[members] - view.x[i]) / a
     s = (view.y[members] - view.y[i]) / a
     rho = view.rho[members]
     sw = np.sqrt(w)
-    design = np.stack([np.ones_like(r), r, s], axis=1) * sw[:, None]
+    columns = [np.ones_like(r), (r + s) / np.sqrt(2)] if along_diagonal else [np.ones_like(r), r, s]
+    design = np.stack(columns, axis=1) * sw[:, None]
     coef = np.linalg.lstsq(design, (rho - view.rho[i]) * sw, rcond=None)[0]
     return view.rho[i] + coef[0], rho.min(), rho.max()
 
@@ -376,15 +379,8 @@ def test_linear_fit_on_collinear_members_fits_their_line():
     view = diagonal_rows([0.0], lambda x, y: 1000.0 + 3.0 * ((x + y) / DX) ** 2)
     out = run_paei(view, H, False, linear=True)
     for i in range(view.o0, view.o1):
-        members = brute_members(view, i, H, False)
-        w = paei_weights(view.x, view.y, view.m, i, members, H)
-        t = ((view.x[members] - view.x[i]) + (view.y[members] - view.y[i])) / (np.sqrt(2) * H)
-        rho = view.rho[members]
-        sw = np.sqrt(w)
-        coef = np.linalg.lstsq(np.stack([np.ones_like(t), t], axis=1) * sw[:, None],
-                               (rho - view.rho[i]) * sw, rcond=None)[0]
-        line = min(max(view.rho[i] + coef[0], rho.min()), rho.max())
-        assert out[i - view.o0] == pytest.approx(line, abs=1e-11)
+        line, lo, hi = weighted_plane_at_particle(view, i, H, False, along_diagonal=True)
+        assert out[i - view.o0] == pytest.approx(min(max(line, lo), hi), abs=1e-11)
     view = diagonal_rows([0.0], lambda x, y: 1000.0 + 2.0 * (x + y) / DX)
     fitted, seed = run_paei(view, H, False, linear=True), run_paei(view, H, False)
     own = view.rho[view.o0:view.o1]

@@ -84,7 +84,8 @@ def _element_sums(x, y, rho, m, kind, cell_start, ny, i, c_first, c_last, r_firs
                   inv_a, use_boundary, linear, sums):
     """Fill sums[j, q] (see N_NODE_SUMS) over the members of particle i's
     element in the given cell ranges; returns the members' least and
-    greatest d = rho_k - rho_i.  Only the first two columns unless linear."""
+    greatest d = rho_k - rho_i.  Only the first two columns, and (0, 0),
+    unless linear."""
     sums[:, :] = 0.0
     d_lo = 0.0  # i is a member of its own element: d = 0 is among them
     d_hi = 0.0
@@ -100,9 +101,11 @@ def _element_sums(x, y, rho, m, kind, cell_start, ny, i, c_first, c_last, r_firs
                 continue
             mk = m[k]
             mr = mk * rho[k]
-            d = rho[k] - rho[i]
-            d_lo = min(d_lo, d)
-            d_hi = max(d_hi, d)
+            d = 0.0
+            if linear:  # the average needs neither d nor its range
+                d = rho[k] - rho[i]
+                d_lo = min(d_lo, d)
+                d_hi = max(d_hi, d)
             for j in range(4):
                 # bilinear shape functions of the seed's element (eq. 7)
                 hj = 0.25 * (1.0 + _SIGN_R[j] * r) * (1.0 + _SIGN_S[j] * s)
