@@ -302,7 +302,7 @@ MUTANTS = {
         "run/study_lib.sh", """  trap 'touch "$study/.stopped"' INT TERM\n""", "",
         ["tests/test_run_scripts.py::test_a_sigterm_to_one_of_two_study_runs_stops_both_and_the_study"]),
     "study_subshell_drops_a_sigterm": (
-        "run/study_lib.sh", """  trap 'kill -TERM "$run" 2>/dev/null' TERM\n""", "",
+        "run/study_lib.sh", """  trap 'term=1; [ -z "${run:-}" ] || kill -TERM "$run" 2>/dev/null || true' TERM\n""", "",
         ["tests/test_run_scripts.py::test_a_sigterm_to_one_of_two_study_runs_stops_both_and_the_study"]),
     "study_part_without_the_rest": (
         "run/compare_density", '    [ -e "$study/$label/result.h5" ] || absent+=("$label")\n', "",

@@ -50,18 +50,23 @@ STOP_GRACE=${STOP_GRACE:-10}  # seconds
 study_run() {  # SLOT LABEL PSPH_ARGS...: one fresh run into $study/LABEL
   local slot=$1 label=$2 rc=0
   shift 2
-  # a fresh run: nothing of an earlier study's run of this label (its
-  # checkpoints, or a result that a failure now would leave in place) stays
-  rm -rf "${study:?}/$label"
   # This function runs as a job, in a subshell of its own, and a SIGTERM can
   # reach the subshell without psph (e.g. pkill -f run/compare_density, which
   # matches the subshells too): the subshell would die and leave psph to run
   # to its end, orphaned.  So the subshell passes it on to psph, which
   # checkpoints, and waits for it to end.  The trap is set before psph
-  # starts, and a SIGTERM that comes before $run is known is passed on as
-  # soon as it is (psph takes a repeat within 0.25 s as the same request).
+  # starts: a SIGTERM before then stops the run before it starts, and one
+  # that comes as psph starts, before $run is known, is passed on as soon as
+  # it is (psph takes a repeat within 0.25 s as the same request).
   local run="" term=0 again
   trap 'term=1; [ -z "${run:-}" ] || kill -TERM "$run" 2>/dev/null || true' TERM
+  # a fresh run: nothing of an earlier study's run of this label (its
+  # checkpoints, or a result that a failure now would leave in place) stays
+  rm -rf "${study:?}/$label"
+  if [ "$term" -eq 1 ]; then
+    touch "$study/.stopped"
+    return 0
+  fi
   NUMBA_CACHE_DIR="$numba_cache/shard$slot" "$py" -m psph "$@" --out "$study/$label" --quiet &
   run=$!
   [ "$term" -eq 0 ] || kill -TERM "$run" 2>/dev/null || true
