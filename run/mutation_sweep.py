@@ -304,6 +304,9 @@ MUTANTS = {
     "study_subshell_drops_a_sigterm": (
         "run/study_lib.sh", """  trap 'term=1; [ -z "${run:-}" ] || kill -TERM "$run" 2>/dev/null || true' TERM\n""", "",
         ["tests/test_run_scripts.py::test_a_sigterm_to_one_of_two_study_runs_stops_both_and_the_study"]),
+    "study_run_starts_after_a_sigterm": (
+        "run/study_lib.sh", """  if [ "$term" -eq 1 ]; then\n    touch "$study/.stopped"\n    return 0\n  fi\n""", "",
+        ["tests/test_run_scripts.py::test_a_sigterm_to_a_study_run_before_psph_starts_stops_the_study"]),
     "study_part_without_the_rest": (
         "run/compare_density", '    [ -e "$study/$label/result.h5" ] || absent+=("$label")\n', "",
         ["tests/test_run_scripts.py::test_compare_density_refuses_a_part_of_a_study_whose_other_results_are_absent"]),

@@ -173,6 +173,40 @@ def test_a_sigterm_to_one_of_two_study_runs_stops_both_and_the_study(tmp_path, s
     assert len(starts(log)) == 2, "a run started after the stop"
 
 
+# study_run in a job of its own, as the study scripts run it, with its
+# removal of the old run's folder held up (a function named rm) so that a
+# SIGTERM lands before psph starts
+STUDY_RUN_HARNESS = """set -euo pipefail
+source "$CHECKOUT/run/study_lib.sh"
+study=$STUDY py="$CHECKOUT/.venv/bin/python" numba_cache=$NUMBA_CACHE_DIR
+rm() { echo "removing" >> "$FAKE_LOG"; sleep 2; command rm "$@"; }
+study_run 0 hydro_none hydrostatic &
+job=$!
+until grep -q removing "$FAKE_LOG"; do sleep 0.05; done
+kill -TERM "$job"
+wait "$job" || true
+"""
+
+
+def test_a_sigterm_to_a_study_run_before_psph_starts_stops_the_study(tmp_path):
+    """The subshell that runs a study's run takes a SIGTERM that comes before
+    psph starts as the study's stop: no run starts, and the study is marked
+    stopped (rather than the subshell dying with its run neither done nor
+    reported)."""
+    co = stand_in_checkout(tmp_path, FAKE_PSPH)
+    log = tmp_path / "runs.log"
+    log.touch()
+    study = tmp_path / "study"
+    study.mkdir()
+    env = dict(mpi_env(), FAKE_LOG=str(log), FAKE_RUN_SECONDS="60", CHECKOUT=str(co),
+               STUDY=str(study), NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    proc = subprocess.run(["bash", "-c", STUDY_RUN_HARNESS], env=env, capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert starts(log) == [], "a run started after the stop"
+    assert (study / ".stopped").exists()
+
+
 def test_compare_density_refuses_an_only_that_selects_no_run(tmp_path):
     cmd, log, env = fake_study(tmp_path, "compare_density", ONLY="zz")
     proc = run_job(cmd, timeout=60, env=env)
