@@ -193,13 +193,10 @@ def test_a_sigterm_to_a_study_run_before_psph_starts_stops_the_study(tmp_path):
     psph starts as the study's stop: no run starts, and the study is marked
     stopped (rather than the subshell dying with its run neither done nor
     reported)."""
-    co = stand_in_checkout(tmp_path, FAKE_PSPH)
-    log = tmp_path / "runs.log"
-    log.touch()
-    study = tmp_path / "study"
+    cmd, log, env = fake_study(tmp_path, "compare_density")  # its checkout, log and runs
+    study = Path(cmd[2])
     study.mkdir()
-    env = dict(mpi_env(), FAKE_LOG=str(log), FAKE_RUN_SECONDS="60", CHECKOUT=str(co),
-               STUDY=str(study), NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    env.update(CHECKOUT=str(Path(cmd[1]).parents[1]), STUDY=str(study))
     proc = subprocess.run(["bash", "-c", STUDY_RUN_HARNESS], env=env, capture_output=True,
                           text=True, timeout=60)
     assert proc.returncode == 0, proc.stdout + proc.stderr
